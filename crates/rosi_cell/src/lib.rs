@@ -1,0 +1,1 @@
+//! rosi_cell

@@ -1,0 +1,2 @@
+//! `rosi3d` — the RoSi3D command line.
+fn main() {}
