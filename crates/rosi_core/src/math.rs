@@ -34,7 +34,10 @@ impl Aabb {
     pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Point3>) -> Option<Self> {
         let mut it = points.into_iter();
         let first = *it.next()?;
-        let mut b = Self { min: first, max: first };
+        let mut b = Self {
+            min: first,
+            max: first,
+        };
         for p in it {
             b.grow(p);
         }

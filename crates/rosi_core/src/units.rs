@@ -73,7 +73,9 @@ impl std::str::FromStr for LengthUnit {
             "mm" => Ok(Self::Mm),
             "m" => Ok(Self::M),
             "in" | "inch" => Ok(Self::In),
-            other => Err(format!("unknown length unit '{other}' (expected mm, m or in)")),
+            other => Err(format!(
+                "unknown length unit '{other}' (expected mm, m or in)"
+            )),
         }
     }
 }

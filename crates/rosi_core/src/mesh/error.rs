@@ -5,7 +5,9 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum MeshError {
     /// A face refers to a vertex that does not exist.
-    #[error("face {face} refers to vertex {vertex}, but the mesh has only {vertex_count} vertices")]
+    #[error(
+        "face {face} refers to vertex {vertex}, but the mesh has only {vertex_count} vertices"
+    )]
     IndexOutOfRange {
         /// The face index.
         face: usize,

@@ -14,6 +14,6 @@ mod topology;
 mod trimesh;
 
 pub use error::MeshError;
-pub use stats::{MeshStats, QualityStats, ValenceStats};
+pub use stats::{radius_ratio, EdgeLengthStats, MeshStats, QualityStats, ValenceStats};
 pub use topology::{BoundaryLoop, Topology};
 pub use trimesh::{EdgeKey, TriMesh};

@@ -1,34 +1,512 @@
-//! Edge adjacency (placeholder signatures; implementation follows).
-use super::TriMesh;
+//! Edge adjacency of a triangle mesh: undirected edges, edge → faces, face → neighbours,
+//! vertex → faces, boundary loops, connected components, non-manifold elements.
+//!
+//! Built once in O(n log n) (a parallel sort of the 3·F half-edges); every neighbour query after
+//! that is O(1) (compressed index tables).
 
-/// A closed chain of boundary edges, as vertex ids in order.
+use rayon::prelude::*;
+
+use super::{EdgeKey, TriMesh};
+use crate::{ComponentId, EdgeId, FaceId, VertexId};
+
+/// A chain of boundary edges, as vertex ids in order.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct BoundaryLoop {
-    /// The vertices of the loop, in boundary order (the mesh interior on the left).
-    pub vertices: Vec<crate::VertexId>,
+    /// The vertices of the loop, in the direction of the faces' winding (the mesh on the left
+    /// when seen from the side the normals point to). The first vertex is not repeated.
+    pub vertices: Vec<VertexId>,
+    /// The boundary edges, in the same order (`edges[i]` joins `vertices[i]` and the next one).
+    pub edges: Vec<EdgeId>,
+    /// `false` when the chain could not be closed (inconsistently oriented faces or a
+    /// non-manifold boundary vertex cut it open).
+    pub closed: bool,
 }
 
-/// Edge adjacency of a [`TriMesh`].
+/// Edge adjacency of a [`TriMesh`] (a snapshot: rebuild after changing the faces).
+///
+/// Edge `i` of face `f` joins corners `i` and `(i + 1) % 3`.
 #[derive(Clone, Debug)]
 pub struct Topology {
-    edge_count: usize,
+    vertex_count: usize,
+    edges: Vec<EdgeKey>,
+    face_edges: Vec<[EdgeId; 3]>,
+    edge_face_offsets: Vec<u32>,
+    edge_face_list: Vec<FaceId>,
+    face_neighbors: Vec<[Option<FaceId>; 3]>,
+    vertex_face_offsets: Vec<u32>,
+    vertex_face_list: Vec<FaceId>,
+    faces: Vec<[VertexId; 3]>,
 }
 
 impl Topology {
     /// Build the adjacency of `mesh`.
+    ///
+    /// Edge ids are assigned in sorted [`EdgeKey`] order, so the result is deterministic.
+    ///
+    /// # Panics
+    /// If the mesh has more than 2³² / 3 faces (the half-edge index is a `u32`).
     #[must_use]
     pub fn build(mesh: &TriMesh) -> Self {
-        let _ = mesh;
-        todo!()
+        let faces = mesh.faces();
+        let nf = faces.len();
+        assert!(
+            nf <= (u32::MAX / 3) as usize,
+            "too many faces for the topology"
+        );
+        // (edge key, half-edge index = 3 f + corner), sorted by key then half-edge.
+        let mut half: Vec<(u64, u32)> = faces
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(fi, f)| {
+                #[expect(
+                    clippy::cast_possible_truncation,
+                    reason = "nf ≤ u32::MAX / 3 (asserted)"
+                )]
+                let base = 3 * fi as u32;
+                (0..3).map(move |i| (EdgeKey::new(f[i], f[(i + 1) % 3]).packed(), base + i as u32))
+            })
+            .collect();
+        half.par_sort_unstable();
+
+        let mut edges = Vec::with_capacity(half.len() / 2 + 1);
+        let mut face_edges = vec![[EdgeId(0); 3]; nf];
+        let mut edge_face_offsets = Vec::with_capacity(half.len() / 2 + 2);
+        let mut edge_face_list = Vec::with_capacity(half.len());
+        let mut face_neighbors = vec![[None; 3]; nf];
+        let mut i = 0;
+        while i < half.len() {
+            let key = half[i].0;
+            let mut j = i;
+            while j < half.len() && half[j].0 == key {
+                j += 1;
+            }
+            let eid = EdgeId::from_idx(edges.len());
+            edges.push(EdgeKey::from_packed(key));
+            #[expect(
+                clippy::cast_possible_truncation,
+                reason = "≤ 3·nf half-edges fit in u32"
+            )]
+            edge_face_offsets.push(edge_face_list.len() as u32);
+            for &(_, he) in &half[i..j] {
+                let (f, c) = ((he / 3) as usize, (he % 3) as usize);
+                face_edges[f][c] = eid;
+                edge_face_list.push(FaceId(he / 3));
+            }
+            if j - i == 2 {
+                let (ha, hb) = (half[i].1, half[i + 1].1);
+                let (fa, fb) = (ha / 3, hb / 3);
+                if fa != fb {
+                    face_neighbors[fa as usize][(ha % 3) as usize] = Some(FaceId(fb));
+                    face_neighbors[fb as usize][(hb % 3) as usize] = Some(FaceId(fa));
+                }
+            }
+            i = j;
+        }
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "≤ 3·nf half-edges fit in u32"
+        )]
+        edge_face_offsets.push(edge_face_list.len() as u32);
+
+        // vertex → faces by counting sort (faces in increasing order per vertex).
+        let nv = mesh.vertex_count();
+        let mut counts = vec![0u32; nv + 1];
+        for f in faces {
+            for v in f {
+                counts[v.idx() + 1] += 1;
+            }
+        }
+        for k in 0..nv {
+            counts[k + 1] += counts[k];
+        }
+        let vertex_face_offsets = counts.clone();
+        let mut fill = counts;
+        let mut vertex_face_list = vec![FaceId(0); 3 * nf];
+        for (fi, f) in faces.iter().enumerate() {
+            for v in f {
+                let slot = &mut fill[v.idx()];
+                vertex_face_list[*slot as usize] = FaceId::from_idx(fi);
+                *slot += 1;
+            }
+        }
+
+        Self {
+            vertex_count: nv,
+            edges,
+            face_edges,
+            edge_face_offsets,
+            edge_face_list,
+            face_neighbors,
+            vertex_face_offsets,
+            vertex_face_list,
+            faces: faces.to_vec(),
+        }
     }
+
     /// Number of undirected edges.
     #[must_use]
     pub fn edge_count(&self) -> usize {
-        self.edge_count
+        self.edges.len()
     }
-    /// Boundary loops.
+
+    /// Number of faces the topology was built for.
+    #[must_use]
+    pub fn face_count(&self) -> usize {
+        self.face_edges.len()
+    }
+
+    /// All edges, sorted by key; `EdgeId(i)` is `edges()[i]`.
+    #[must_use]
+    pub fn edges(&self) -> &[EdgeKey] {
+        &self.edges
+    }
+
+    /// The two vertices of edge `e`.
+    #[must_use]
+    pub fn edge(&self, e: EdgeId) -> EdgeKey {
+        self.edges[e.idx()]
+    }
+
+    /// The id of the edge between `u` and `v`, if there is one (O(log E)).
+    #[must_use]
+    pub fn find_edge(&self, u: VertexId, v: VertexId) -> Option<EdgeId> {
+        self.edges
+            .binary_search(&EdgeKey::new(u, v))
+            .ok()
+            .map(EdgeId::from_idx)
+    }
+
+    /// The three edges of face `f` (edge `i` joins corners `i` and `i + 1`).
+    #[must_use]
+    pub fn face_edges(&self, f: FaceId) -> [EdgeId; 3] {
+        self.face_edges[f.idx()]
+    }
+
+    /// The faces that contain edge `e` (1 on a boundary, 2 inside, more if non-manifold).
+    #[must_use]
+    pub fn edge_faces(&self, e: EdgeId) -> &[FaceId] {
+        let (s, t) = (
+            self.edge_face_offsets[e.idx()] as usize,
+            self.edge_face_offsets[e.idx() + 1] as usize,
+        );
+        &self.edge_face_list[s..t]
+    }
+
+    /// The neighbour of face `f` across its edge `i`, if that edge is shared by exactly two
+    /// faces (`None` on a boundary or a non-manifold edge).
+    #[must_use]
+    pub fn neighbor(&self, f: FaceId, i: usize) -> Option<FaceId> {
+        self.face_neighbors[f.idx()][i]
+    }
+
+    /// The neighbours of face `f` across its three edges (see [`Topology::neighbor`]).
+    #[must_use]
+    pub fn neighbors(&self, f: FaceId) -> [Option<FaceId>; 3] {
+        self.face_neighbors[f.idx()]
+    }
+
+    /// The faces around vertex `v`, in increasing id order.
+    #[must_use]
+    pub fn vertex_faces(&self, v: VertexId) -> &[FaceId] {
+        let (s, t) = (
+            self.vertex_face_offsets[v.idx()] as usize,
+            self.vertex_face_offsets[v.idx() + 1] as usize,
+        );
+        &self.vertex_face_list[s..t]
+    }
+
+    /// Whether edge `e` lies on the boundary (exactly one face).
+    #[must_use]
+    pub fn is_boundary_edge(&self, e: EdgeId) -> bool {
+        self.edge_faces(e).len() == 1
+    }
+
+    /// Edges with more than two faces, in id order.
+    #[must_use]
+    pub fn non_manifold_edges(&self) -> Vec<EdgeId> {
+        (0..self.edges.len())
+            .map(EdgeId::from_idx)
+            .filter(|&e| self.edge_faces(e).len() > 2)
+            .collect()
+    }
+
+    /// Boundary edges (exactly one face), in id order.
+    #[must_use]
+    pub fn boundary_edges(&self) -> Vec<EdgeId> {
+        (0..self.edges.len())
+            .map(EdgeId::from_idx)
+            .filter(|&e| self.is_boundary_edge(e))
+            .collect()
+    }
+
+    /// Vertices whose incident faces do not form one edge-connected fan (a "bow-tie"), or that lie
+    /// on a non-manifold edge; in id order.
+    #[must_use]
+    pub fn non_manifold_vertices(&self) -> Vec<VertexId> {
+        let mut nm_edge_vertex = vec![false; self.vertex_count];
+        for e in self.non_manifold_edges() {
+            let k = self.edge(e);
+            nm_edge_vertex[k.a.idx()] = true;
+            nm_edge_vertex[k.b.idx()] = true;
+        }
+        let flags: Vec<bool> = (0..self.vertex_count)
+            .into_par_iter()
+            .map(|vi| nm_edge_vertex[vi] || self.fan_count(VertexId::from_idx(vi)) > 1)
+            .collect();
+        flags
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| **f)
+            .map(|(i, _)| VertexId::from_idx(i))
+            .collect()
+    }
+
+    /// The number of edge-connected fans of faces around `v` (1 for a manifold vertex, 0 for an
+    /// isolated one).
+    #[must_use]
+    pub fn fan_count(&self, v: VertexId) -> usize {
+        let star = self.vertex_faces(v);
+        if star.len() <= 1 {
+            return star.len();
+        }
+        // Local union-find over the faces of the star, joined across edges incident to v.
+        let mut parent: Vec<usize> = (0..star.len()).collect();
+        fn root(p: &mut [usize], mut i: usize) -> usize {
+            while p[i] != i {
+                p[i] = p[p[i]];
+                i = p[i];
+            }
+            i
+        }
+        for (li, &f) in star.iter().enumerate() {
+            let fv = self.faces[f.idx()];
+            for c in 0..3 {
+                if fv[c] != v && fv[(c + 1) % 3] != v {
+                    continue;
+                }
+                let e = self.face_edges[f.idx()][c];
+                for &g in self.edge_faces(e) {
+                    if g == f {
+                        continue;
+                    }
+                    if let Ok(lj) = star.binary_search(&g) {
+                        let (a, b) = (root(&mut parent, li), root(&mut parent, lj));
+                        if a != b {
+                            parent[a.max(b)] = a.min(b);
+                        }
+                    }
+                }
+            }
+        }
+        (0..star.len())
+            .filter(|&i| root(&mut parent, i) == i)
+            .count()
+    }
+
+    /// The valence (number of distinct edges) of every vertex.
+    #[must_use]
+    pub fn valences(&self) -> Vec<u32> {
+        let mut val = vec![0u32; self.vertex_count];
+        for k in &self.edges {
+            if k.a != k.b {
+                val[k.a.idx()] += 1;
+                val[k.b.idx()] += 1;
+            }
+        }
+        val
+    }
+
+    /// Edge-connected components: the component of every face (numbered in order of their
+    /// smallest face id) and the number of components.
+    #[must_use]
+    pub fn components(&self) -> (Vec<ComponentId>, usize) {
+        let nf = self.face_count();
+        let mut parent: Vec<u32> = (0..nf)
+            .map(|i| u32::try_from(i).unwrap_or(u32::MAX))
+            .collect();
+        fn root(p: &mut [u32], mut i: u32) -> u32 {
+            while p[i as usize] != i {
+                p[i as usize] = p[p[i as usize] as usize];
+                i = p[i as usize];
+            }
+            i
+        }
+        for e in 0..self.edges.len() {
+            let fs = self.edge_faces(EdgeId::from_idx(e));
+            let Some((first, rest)) = fs.split_first() else {
+                continue;
+            };
+            for g in rest {
+                let (a, b) = (root(&mut parent, first.0), root(&mut parent, g.0));
+                if a != b {
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+        }
+        let mut label = vec![u32::MAX; nf];
+        let mut out = Vec::with_capacity(nf);
+        let mut count = 0u32;
+        for fi in 0..nf {
+            #[expect(clippy::cast_possible_truncation, reason = "face count fits in u32")]
+            let r = root(&mut parent, fi as u32) as usize;
+            if label[r] == u32::MAX {
+                label[r] = count;
+                count += 1;
+            }
+            out.push(ComponentId(label[r]));
+        }
+        (out, count as usize)
+    }
+
+    /// The boundary loops, deterministic: started at the smallest unused boundary edge, following
+    /// the winding of the faces.
     #[must_use]
     pub fn boundary_loops(&self) -> Vec<BoundaryLoop> {
-        todo!()
+        // Directed boundary half-edges u → v (in face winding), indexed by start vertex.
+        let mut starts: Vec<(VertexId, VertexId, EdgeId)> = Vec::new();
+        for (ei, _) in self.edges.iter().enumerate() {
+            let e = EdgeId::from_idx(ei);
+            let fs = self.edge_faces(e);
+            if fs.len() != 1 {
+                continue;
+            }
+            let f = fs[0];
+            let c = (0..3)
+                .find(|&c| self.face_edges[f.idx()][c] == e)
+                .unwrap_or(0);
+            let fv = self.faces[f.idx()];
+            starts.push((fv[c], fv[(c + 1) % 3], e));
+        }
+        if starts.is_empty() {
+            return Vec::new();
+        }
+        let mut by_start = starts.clone();
+        by_start.sort_unstable_by_key(|&(u, _, e)| (u, e));
+        let mut used = vec![false; by_start.len()];
+        let mut pos_of_edge: Vec<(EdgeId, usize)> = by_start
+            .iter()
+            .enumerate()
+            .map(|(i, &(_, _, e))| (e, i))
+            .collect();
+        pos_of_edge.sort_unstable();
+
+        let mut loops = Vec::new();
+        for &(_, _, e0) in &starts {
+            let Ok(k) = pos_of_edge.binary_search_by_key(&e0, |&(e, _)| e) else {
+                continue;
+            };
+            let mut cur = pos_of_edge[k].1;
+            if used[cur] {
+                continue;
+            }
+            let start_vertex = by_start[cur].0;
+            let mut vertices = Vec::new();
+            let mut edges = Vec::new();
+            let closed = loop {
+                used[cur] = true;
+                let (u, v, e) = by_start[cur];
+                vertices.push(u);
+                edges.push(e);
+                if v == start_vertex {
+                    break true;
+                }
+                // Next unused half-edge starting at v.
+                let lo = by_start.partition_point(|&(s, _, _)| s < v);
+                let next = (lo..by_start.len())
+                    .take_while(|&i| by_start[i].0 == v)
+                    .find(|&i| !used[i]);
+                match next {
+                    Some(n) => cur = n,
+                    None => {
+                        vertices.push(v);
+                        break false;
+                    }
+                }
+            };
+            loops.push(BoundaryLoop {
+                vertices,
+                edges,
+                closed,
+            });
+        }
+        loops
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Point3;
+
+    fn quad() -> TriMesh {
+        TriMesh::from_arrays(
+            vec![
+                Point3::new(0.0, 0.0, 0.0),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(1.0, 1.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+            ],
+            vec![[0, 1, 2], [0, 2, 3]],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn quad_has_one_interior_edge_and_one_loop() {
+        let t = Topology::build(&quad());
+        assert_eq!(t.edge_count(), 5);
+        assert_eq!(t.neighbor(FaceId(0), 2), Some(FaceId(1)));
+        assert_eq!(t.neighbor(FaceId(1), 0), Some(FaceId(0)));
+        assert_eq!(t.neighbor(FaceId(0), 0), None);
+        let loops = t.boundary_loops();
+        assert_eq!(loops.len(), 1);
+        assert!(loops[0].closed);
+        assert_eq!(
+            loops[0].vertices,
+            vec![VertexId(0), VertexId(1), VertexId(2), VertexId(3)]
+        );
+        assert!(t.non_manifold_edges().is_empty());
+        assert!(t.non_manifold_vertices().is_empty());
+        assert_eq!(t.components().1, 1);
+        assert_eq!(t.valences(), vec![3, 2, 3, 2]);
+    }
+
+    #[test]
+    fn three_faces_on_one_edge_are_non_manifold() {
+        let m = TriMesh::from_arrays(
+            vec![
+                Point3::new(0.0, 0.0, 0.0),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(0.5, 1.0, 0.0),
+                Point3::new(0.5, -1.0, 0.0),
+                Point3::new(0.5, 0.0, 1.0),
+            ],
+            vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
+        )
+        .unwrap();
+        let t = Topology::build(&m);
+        assert_eq!(t.non_manifold_edges().len(), 1);
+        assert_eq!(t.non_manifold_vertices(), vec![VertexId(0), VertexId(1)]);
+        assert_eq!(t.neighbor(FaceId(0), 0), None);
+        assert_eq!(t.components().1, 1);
+    }
+
+    #[test]
+    fn bow_tie_vertex_is_non_manifold() {
+        let m = TriMesh::from_arrays(
+            vec![
+                Point3::new(0.0, 0.0, 0.0),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(1.0, 1.0, 0.0),
+                Point3::new(-1.0, 0.0, 0.0),
+                Point3::new(-1.0, -1.0, 0.0),
+            ],
+            vec![[0, 1, 2], [0, 3, 4]],
+        )
+        .unwrap();
+        let t = Topology::build(&m);
+        assert_eq!(t.non_manifold_vertices(), vec![VertexId(0)]);
+        assert_eq!(t.components().1, 2);
+        assert_eq!(t.boundary_loops().len(), 2);
     }
 }

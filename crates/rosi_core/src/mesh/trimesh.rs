@@ -35,8 +35,14 @@ impl EdgeKey {
     /// The inverse of [`EdgeKey::packed`].
     #[must_use]
     pub fn from_packed(p: u64) -> Self {
-        #[expect(clippy::cast_possible_truncation, reason = "the low and high halves are u32")]
-        Self { a: VertexId((p >> 32) as u32), b: VertexId(p as u32) }
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the low and high halves are u32"
+        )]
+        Self {
+            a: VertexId((p >> 32) as u32),
+            b: VertexId(p as u32),
+        }
     }
 }
 
@@ -62,14 +68,25 @@ impl TriMesh {
     /// [`MeshError::IndexOutOfRange`], [`MeshError::NonFinite`] or [`MeshError::TooLarge`].
     pub fn new(positions: Vec<Point3>, faces: Vec<[VertexId; 3]>) -> Result<Self, MeshError> {
         if u32::try_from(positions.len()).is_err() {
-            return Err(MeshError::TooLarge { what: "vertices", count: positions.len() });
+            return Err(MeshError::TooLarge {
+                what: "vertices",
+                count: positions.len(),
+            });
         }
         if u32::try_from(faces.len()).is_err() {
-            return Err(MeshError::TooLarge { what: "faces", count: faces.len() });
+            return Err(MeshError::TooLarge {
+                what: "faces",
+                count: faces.len(),
+            });
         }
         for (i, p) in positions.iter().enumerate() {
             if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
-                return Err(MeshError::NonFinite { vertex: i, x: p.x, y: p.y, z: p.z });
+                return Err(MeshError::NonFinite {
+                    vertex: i,
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
+                });
             }
         }
         let n = positions.len();
@@ -117,7 +134,10 @@ impl TriMesh {
     pub fn from_soup(triangles: &[[Point3; 3]]) -> Result<Self, MeshError> {
         let positions: Vec<Point3> = triangles.iter().flatten().copied().collect();
         if u32::try_from(positions.len()).is_err() {
-            return Err(MeshError::TooLarge { what: "vertices", count: positions.len() });
+            return Err(MeshError::TooLarge {
+                what: "vertices",
+                count: positions.len(),
+            });
         }
         let faces = (0..triangles.len())
             .map(|i| {
@@ -215,7 +235,9 @@ impl TriMesh {
     /// All unit face normals; a degenerate triangle gets the zero vector.
     #[must_use]
     pub fn face_normals(&self) -> Vec<Vector3> {
-        self.face_ids().map(|f| self.face_normal(f).unwrap_or_else(Vector3::zeros)).collect()
+        self.face_ids()
+            .map(|f| self.face_normal(f).unwrap_or_else(Vector3::zeros))
+            .collect()
     }
 
     /// The total surface area (m²).
@@ -256,7 +278,9 @@ impl TriMesh {
                 acc[v.idx()] += n;
             }
         }
-        acc.into_iter().map(|n| n.try_normalize(1e-300).unwrap_or_else(Vector3::zeros)).collect()
+        acc.into_iter()
+            .map(|n| n.try_normalize(1e-300).unwrap_or_else(Vector3::zeros))
+            .collect()
     }
 
     /// The stored per-vertex normals (from a file or the CAD surface), if any.
@@ -358,13 +382,19 @@ impl TriMesh {
 
     /// Apply `f` to every position (e.g. a unit scale or a rigid transform). Stored vertex
     /// normals are transformed with `normal_map`.
-    pub fn transform(&mut self, f: impl Fn(&Point3) -> Point3, normal_map: impl Fn(&Vector3) -> Vector3) {
+    pub fn transform(
+        &mut self,
+        mut f: impl FnMut(&Point3) -> Point3,
+        mut normal_map: impl FnMut(&Vector3) -> Vector3,
+    ) {
         for p in &mut self.positions {
             *p = f(p);
         }
         if let Some(ns) = &mut self.vertex_normals {
             for n in ns {
-                *n = normal_map(n).try_normalize(1e-300).unwrap_or_else(Vector3::zeros);
+                *n = normal_map(n)
+                    .try_normalize(1e-300)
+                    .unwrap_or_else(Vector3::zeros);
             }
         }
     }
@@ -418,7 +448,8 @@ impl TriMesh {
         let off = u32::try_from(self.positions.len()).expect("too many vertices");
         let self_faces = self.faces.len();
         self.positions.extend_from_slice(&other.positions);
-        self.faces.extend(other.faces.iter().map(|f| f.map(|v| VertexId(v.0 + off))));
+        self.faces
+            .extend(other.faces.iter().map(|f| f.map(|v| VertexId(v.0 + off))));
         self.vertex_normals = match (self.vertex_normals.take(), &other.vertex_normals) {
             (Some(mut a), Some(b)) => {
                 a.extend_from_slice(b);
@@ -426,11 +457,23 @@ impl TriMesh {
             }
             _ => None,
         };
-        merge_attr(&mut self.cad_faces, other.cad_faces.as_deref(), self_faces, other.faces.len());
-        merge_attr(&mut self.patches, other.patches.as_deref(), self_faces, other.faces.len());
-        self.feature_edges.extend(other.feature_edges.iter().map(|e| {
-            EdgeKey { a: VertexId(e.a.0 + off), b: VertexId(e.b.0 + off) }
-        }));
+        merge_attr(
+            &mut self.cad_faces,
+            other.cad_faces.as_deref(),
+            self_faces,
+            other.faces.len(),
+        );
+        merge_attr(
+            &mut self.patches,
+            other.patches.as_deref(),
+            self_faces,
+            other.faces.len(),
+        );
+        self.feature_edges
+            .extend(other.feature_edges.iter().map(|e| EdgeKey {
+                a: VertexId(e.a.0 + off),
+                b: VertexId(e.b.0 + off),
+            }));
     }
 }
 
