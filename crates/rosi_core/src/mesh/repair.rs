@@ -372,15 +372,7 @@ pub fn orient(mesh: &mut TriMesh) -> OrientReport {
                 .sum();
             vol < 0.0
         } else {
-            let (mut kept, mut flipped) = (0.0, 0.0);
-            for &f in &members {
-                let a = mesh.face_area(FaceId::from_idx(f));
-                if flip[f] {
-                    flipped += a
-                } else {
-                    kept += a
-                }
-            }
+            let (kept, flipped) = kept_and_flipped_area(mesh, &members, &flip);
             flipped > kept
         };
         if reverse_all {
@@ -389,15 +381,7 @@ pub fn orient(mesh: &mut TriMesh) -> OrientReport {
             }
         }
         if closed && !conflict {
-            let (mut kept, mut flipped) = (0.0, 0.0);
-            for &f in &members {
-                let a = mesh.face_area(FaceId::from_idx(f));
-                if flip[f] {
-                    flipped += a
-                } else {
-                    kept += a
-                }
-            }
+            let (kept, flipped) = kept_and_flipped_area(mesh, &members, &flip);
             if flipped > kept {
                 report.closed_components_reversed += 1;
             }
@@ -410,6 +394,18 @@ pub fn orient(mesh: &mut TriMesh) -> OrientReport {
         }
     }
     report
+}
+
+/// The area of `members` keeping their winding and the area to be flipped.
+fn kept_and_flipped_area(mesh: &TriMesh, members: &[usize], flip: &[bool]) -> (f64, f64) {
+    members.iter().fold((0.0, 0.0), |(k, fl), &f| {
+        let a = mesh.face_area(FaceId::from_idx(f));
+        if flip[f] {
+            (k, fl + a)
+        } else {
+            (k + a, fl)
+        }
+    })
 }
 
 /// Options of [`repair`].
