@@ -30,7 +30,7 @@ pub fn sphere(levels: u32) -> TriMesh {
             let k = (a.min(b), a.max(b));
             *mid.entry(k).or_insert_with(|| {
                 let m = nalgebra::center(&pos[a as usize], &pos[b as usize]);
-                pos.push(Point3::from(m.coords.normalize()));
+                pos.push(Point3::from(m.coords / m.coords.norm()));
                 (pos.len() - 1) as u32
             })
         };
