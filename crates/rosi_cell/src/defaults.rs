@@ -1,0 +1,183 @@
+//! The built-in default cell (the original's real cell, see the seed report §8.2): an IRB 4400/60
+//! with a spray gun (task T_ROB1, sprays first) and an IRB 2400/16 with a hot-air gun (T_ROB2,
+//! dries afterwards), facing each other across a table that holds the demonstrator.
+
+use rosi_core::math::{Point3, Pose, Translation3, UnitQuaternion};
+use rosi_robot::RobotModelId;
+
+use crate::{
+    pose_xyz_yaw, Holder, Placement, PrepareSettings, Process, Project, RobotSetup, Solid,
+    TaskSettings, Tool, TransitionStrategy, Workpiece, WorkpieceSource,
+};
+
+/// The program name of the default project.
+pub const DEFAULT_PROJECT_NAME: &str = "RoSi3D";
+
+/// A tool frame at `tip` whose z axis is the flange z tilted by `tilt` about the flange y axis.
+fn tilted_tcp(tip: Point3, tilt: f64) -> Pose {
+    Pose::from_parts(
+        Translation3::from(tip.coords),
+        UnitQuaternion::from_euler_angles(0.0, tilt, 0.0),
+    )
+}
+
+/// An automatic spray gun (about a Walther Pilot WA 600 on a 45° bracket): the nozzle 100 mm
+/// forward and 220 mm out from the flange, spraying 45° off the flange normal.
+#[must_use]
+pub fn default_spray_gun() -> Tool {
+    let tilt = std::f64::consts::FRAC_PI_4;
+    let tip = Point3::new(0.100, 0.0, 0.220);
+    Tool {
+        name: "tSprayGun".into(),
+        tcp: tilted_tcp(tip, tilt),
+        mass_kg: 1.5,
+        cog: Point3::new(0.03, 0.0, 0.10),
+        signal: "doSpray".into(),
+        geometry: vec![
+            Solid::Cylinder {
+                from: Point3::origin(),
+                to: Point3::new(0.0, 0.0, 0.12),
+                radius: 0.045,
+            },
+            Solid::Cylinder {
+                from: Point3::new(0.0, 0.0, 0.12),
+                to: Point3::new(0.085, 0.0, 0.205),
+                radius: 0.03,
+            },
+        ],
+    }
+}
+
+/// A hot-air gun (about a Steinel HL 1502 S on a 45° bracket): the nozzle 150 mm forward and
+/// 230 mm out from the flange, blowing 45° off the flange normal.
+#[must_use]
+pub fn default_dryer() -> Tool {
+    let tilt = std::f64::consts::FRAC_PI_4;
+    let tip = Point3::new(0.150, 0.0, 0.230);
+    Tool {
+        name: "tHotAirGun".into(),
+        tcp: tilted_tcp(tip, tilt),
+        mass_kg: 1.0,
+        cog: Point3::new(0.05, 0.0, 0.12),
+        signal: "doHeat".into(),
+        geometry: vec![
+            Solid::Cylinder {
+                from: Point3::origin(),
+                to: Point3::new(0.0, 0.0, 0.08),
+                radius: 0.045,
+            },
+            Solid::Cylinder {
+                from: Point3::new(0.0, 0.0, 0.08),
+                to: Point3::new(0.14, 0.0, 0.22),
+                radius: 0.035,
+            },
+        ],
+    }
+}
+
+impl Default for Project {
+    /// The default project: the default cell, the built-in demonstrator, default process
+    /// parameters (spray: r = 50 mm, overlap 50 mm → 50 mm stroke spacing, 150 mm stand-off,
+    /// 200 mm/s; dry: r = 75 mm, overlap 30 mm, 100 mm stand-off, 100 mm/s; both: 20° angle
+    /// tolerance, 0.5 mm linear and arc deviation, arcs on, automatic transitions).
+    fn default() -> Self {
+        let deg = f64::to_radians;
+        Self {
+            name: DEFAULT_PROJECT_NAME.into(),
+            robots: vec![
+                RobotSetup {
+                    task: "T_ROB1".into(),
+                    model: RobotModelId::IRB4400_60,
+                    base: pose_xyz_yaw(-1.30, 0.0, 0.0, 0.0),
+                    tool: default_spray_gun(),
+                },
+                RobotSetup {
+                    task: "T_ROB2".into(),
+                    model: RobotModelId::IRB2400_16,
+                    // Across the table, its base turned 45° away from facing the first robot.
+                    base: pose_xyz_yaw(1.05, 0.0, 0.0, deg(-135.0)),
+                    tool: default_dryer(),
+                },
+            ],
+            holder: Holder {
+                name: "Table".into(),
+                pose: Pose::from_parts(
+                    Translation3::new(0.0, 0.0, 0.55),
+                    UnitQuaternion::identity(),
+                ),
+                top_size: [0.30, 0.30],
+                height: 0.55,
+            },
+            workpiece: Workpiece {
+                source: WorkpieceSource::Builtin {
+                    shape: "demonstrator".into(),
+                    triangles: 20_000,
+                },
+                placement: Placement::Auto,
+            },
+            tasks: vec![
+                TaskSettings {
+                    task: "T_ROB1".into(),
+                    enabled: true,
+                    process: Process::Spray,
+                    tool_radius: 0.050,
+                    overlap: 0.050,
+                    standoff: 0.150,
+                    angle_tolerance: deg(20.0),
+                    linear_deviation: 0.0005,
+                    arc_deviation: 0.0005,
+                    use_arcs: true,
+                    speed: 0.200,
+                    transition: TransitionStrategy::Auto,
+                },
+                TaskSettings {
+                    task: "T_ROB2".into(),
+                    enabled: true,
+                    process: Process::Dry,
+                    tool_radius: 0.075,
+                    overlap: 0.030,
+                    standoff: 0.100,
+                    angle_tolerance: deg(20.0),
+                    linear_deviation: 0.0005,
+                    arc_deviation: 0.0005,
+                    use_arcs: true,
+                    speed: 0.100,
+                    transition: TransitionStrategy::Auto,
+                },
+            ],
+            prepare: PrepareSettings::default(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rosi_core::math::Vector3;
+
+    #[test]
+    fn default_project_is_valid() {
+        Project::default().validate().unwrap();
+    }
+
+    #[test]
+    fn tool_z_is_tilted_45_degrees() {
+        let t = default_spray_gun();
+        let z = t.tcp.rotation * Vector3::z();
+        assert!((z.x - 0.5f64.sqrt()).abs() < 1e-12 && (z.z - 0.5f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn spacing_follows_the_rule() {
+        let p = Project::default();
+        assert!((p.tasks[0].stroke_spacing() - 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn invalid_speed_is_named() {
+        let mut p = Project::default();
+        p.tasks[1].speed = 8.0;
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("tasks[1].speed_mm_s"), "{e}");
+    }
+}

@@ -1,0 +1,630 @@
+//! The project file `project.toml`: the cell, the workpiece and the per-task process parameters,
+//! in millimetres and degrees (converted to and from the SI [`rosi_cell::Project`] here, and only
+//! here).
+//!
+//! Unknown keys and wrong types are errors with line and column; a missing or unsupported
+//! `version` is an error; values out of range are reported with the key's name. Saving is atomic.
+//!
+//! # Examples
+//! ```
+//! use rosi_io::project::{from_toml_str, to_toml_string};
+//!
+//! let text = to_toml_string(&rosi_cell::Project::default());
+//! let back = from_toml_str(&text, None)?;
+//! assert_eq!(to_toml_string(&back), text);
+//! # Ok::<(), rosi_io::project::ProjectFileError>(())
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use rosi_cell::{
+    Holder, Placement, PrepareSettings, Process, Project, RobotSetup, Solid, TaskSettings, Tool,
+    TransitionStrategy, Workpiece, WorkpieceSource,
+};
+use rosi_core::math::{pose_from_wxyz, quat_to_wxyz, Point3, Pose, Vector3};
+use rosi_core::units::LengthUnit;
+use rosi_robot::RobotModelId;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// The project-file format version this build reads and writes.
+pub const PROJECT_VERSION: u32 = 1;
+
+/// Errors of reading or writing a project file.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum ProjectFileError {
+    /// The file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Not valid TOML, an unknown key, a missing key or a wrong type.
+    #[error("{file}:{line}:{column}: {message}")]
+    Parse {
+        /// The file (or `<string>`).
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A value that parses but is not allowed.
+    #[error("{file}: {field}: {message}")]
+    Invalid {
+        /// The file (or `<string>`).
+        file: String,
+        /// The key.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+// ---------------------------------------------------------------------------------------------
+// The file schema (mm, degrees). Every struct denies unknown fields.
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileProject {
+    version: u32,
+    name: String,
+    workpiece: FileWorkpiece,
+    holder: FileHolder,
+    robots: Vec<FileRobot>,
+    tasks: Vec<FileTask>,
+    #[serde(default)]
+    prepare: FilePrepare,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileWorkpiece {
+    /// Built-in shape name (exclusive with `file`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    shape: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    triangles: Option<usize>,
+    /// Path of a STEP, IGES, STL, OBJ or PLY file, relative to the project file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    file: Option<PathBuf>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    units: Option<LengthUnit>,
+    /// `"auto"` or `"pose"`.
+    #[serde(default = "auto")]
+    placement: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pose: Option<FilePose>,
+}
+
+fn auto() -> String {
+    "auto".into()
+}
+
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FilePose {
+    pos_mm: [f64; 3],
+    /// ABB order [w, x, y, z].
+    quat: [f64; 4],
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileHolder {
+    name: String,
+    pose: FilePose,
+    top_size_mm: [f64; 2],
+    height_mm: f64,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileRobot {
+    task: String,
+    model: RobotModelId,
+    base: FilePose,
+    tool: FileTool,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileTool {
+    name: String,
+    tcp: FilePose,
+    mass_kg: f64,
+    cog_mm: [f64; 3],
+    signal: String,
+    #[serde(default)]
+    geometry: Vec<FileSolid>,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+enum FileSolid {
+    Cylinder {
+        from_mm: [f64; 3],
+        to_mm: [f64; 3],
+        radius_mm: f64,
+    },
+    Box {
+        center: FilePose,
+        size_mm: [f64; 3],
+    },
+    Sphere {
+        center_mm: [f64; 3],
+        radius_mm: f64,
+    },
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileTask {
+    task: String,
+    #[serde(default = "yes")]
+    enabled: bool,
+    process: Process,
+    tool_radius_mm: f64,
+    overlap_mm: f64,
+    standoff_mm: f64,
+    angle_tolerance_deg: f64,
+    linear_deviation_mm: f64,
+    arc_deviation_mm: f64,
+    use_arcs: bool,
+    speed_mm_s: f64,
+    #[serde(default)]
+    transition: TransitionStrategy,
+}
+
+fn yes() -> bool {
+    true
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FilePrepare {
+    #[serde(default = "yes")]
+    repair: bool,
+    #[serde(default = "yes")]
+    remesh: bool,
+}
+
+impl Default for FilePrepare {
+    fn default() -> Self {
+        Self {
+            repair: true,
+            remesh: true,
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Conversions (the one place where project mm/deg become SI).
+
+const MM: f64 = 1e-3;
+
+fn p3(v: [f64; 3]) -> Point3 {
+    Point3::new(v[0] * MM, v[1] * MM, v[2] * MM)
+}
+
+fn to_mm3(p: &Point3) -> [f64; 3] {
+    [round_mm(p.x / MM), round_mm(p.y / MM), round_mm(p.z / MM)]
+}
+
+/// Round to 1e-9 mm so that SI round trips print the same decimal text.
+fn round_mm(v: f64) -> f64 {
+    let r = (v * 1e9).round() / 1e9;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+fn round_q(v: f64) -> f64 {
+    let r = (v * 1e12).round() / 1e12;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+impl FilePose {
+    fn to_pose(self, field: &str) -> Result<Pose, (String, String)> {
+        pose_from_wxyz(p3(self.pos_mm), self.quat).ok_or_else(|| {
+            (
+                format!("{field}.quat"),
+                "must be a non-zero, finite quaternion [w, x, y, z]".into(),
+            )
+        })
+    }
+
+    fn from_pose(p: &Pose) -> Self {
+        let q = quat_to_wxyz(&p.rotation);
+        Self {
+            pos_mm: to_mm3(&Point3::from(p.translation.vector)),
+            quat: q.map(round_q),
+        }
+    }
+}
+
+type Conv<T> = Result<T, (String, String)>;
+
+impl FileProject {
+    fn into_project(self, base_dir: Option<&Path>) -> Conv<Project> {
+        if self.version != PROJECT_VERSION {
+            return Err((
+                "version".into(),
+                format!(
+                    "unsupported project version {} (this build reads version {PROJECT_VERSION})",
+                    self.version
+                ),
+            ));
+        }
+        let w = self.workpiece;
+        let source = match (w.shape, w.file) {
+            (Some(shape), None) => {
+                if w.units.is_some() {
+                    return Err((
+                        "workpiece.units".into(),
+                        "only for `file` workpieces".into(),
+                    ));
+                }
+                WorkpieceSource::Builtin {
+                    shape,
+                    triangles: w.triangles.unwrap_or(20_000),
+                }
+            }
+            (None, Some(file)) => {
+                if w.triangles.is_some() {
+                    return Err((
+                        "workpiece.triangles".into(),
+                        "only for built-in `shape` workpieces".into(),
+                    ));
+                }
+                let path = match base_dir {
+                    Some(d) if file.is_relative() => d.join(file),
+                    _ => file,
+                };
+                WorkpieceSource::File {
+                    path,
+                    units: w.units.unwrap_or_default(),
+                }
+            }
+            (Some(_), Some(_)) => {
+                return Err((
+                    "workpiece".into(),
+                    "give either `shape` or `file`, not both".into(),
+                ));
+            }
+            (None, None) => {
+                return Err((
+                    "workpiece".into(),
+                    "missing `shape` (built-in part) or `file`".into(),
+                ));
+            }
+        };
+        let placement = match (w.placement.as_str(), w.pose) {
+            ("auto", None) => Placement::Auto,
+            ("auto", Some(_)) => {
+                return Err((
+                    "workpiece.pose".into(),
+                    "set placement = \"pose\" to use a pose".into(),
+                ));
+            }
+            ("pose", Some(p)) => Placement::Pose {
+                pose: p.to_pose("workpiece.pose")?,
+            },
+            ("pose", None) => {
+                return Err((
+                    "workpiece.pose".into(),
+                    "placement = \"pose\" needs [workpiece.pose]".into(),
+                ));
+            }
+            (other, _) => {
+                return Err((
+                    "workpiece.placement".into(),
+                    format!("'{other}' is not \"auto\" or \"pose\""),
+                ));
+            }
+        };
+        let holder = Holder {
+            name: self.holder.name,
+            pose: self.holder.pose.to_pose("holder.pose")?,
+            top_size: [
+                self.holder.top_size_mm[0] * MM,
+                self.holder.top_size_mm[1] * MM,
+            ],
+            height: self.holder.height_mm * MM,
+        };
+        let mut robots = Vec::new();
+        for (i, r) in self.robots.into_iter().enumerate() {
+            let mut geometry = Vec::new();
+            for (k, s) in r.tool.geometry.into_iter().enumerate() {
+                geometry.push(match s {
+                    FileSolid::Cylinder {
+                        from_mm,
+                        to_mm,
+                        radius_mm,
+                    } => Solid::Cylinder {
+                        from: p3(from_mm),
+                        to: p3(to_mm),
+                        radius: radius_mm * MM,
+                    },
+                    FileSolid::Box { center, size_mm } => Solid::Box {
+                        center: center
+                            .to_pose(&format!("robots[{i}].tool.geometry[{k}].center"))?,
+                        half_extents: Vector3::new(size_mm[0], size_mm[1], size_mm[2]) * (0.5 * MM),
+                    },
+                    FileSolid::Sphere {
+                        center_mm,
+                        radius_mm,
+                    } => Solid::Sphere {
+                        center: p3(center_mm),
+                        radius: radius_mm * MM,
+                    },
+                });
+            }
+            robots.push(RobotSetup {
+                task: r.task,
+                model: r.model,
+                base: r.base.to_pose(&format!("robots[{i}].base"))?,
+                tool: Tool {
+                    name: r.tool.name,
+                    tcp: r.tool.tcp.to_pose(&format!("robots[{i}].tool.tcp"))?,
+                    mass_kg: r.tool.mass_kg,
+                    cog: p3(r.tool.cog_mm),
+                    signal: r.tool.signal,
+                    geometry,
+                },
+            });
+        }
+        let tasks = self
+            .tasks
+            .into_iter()
+            .map(|t| TaskSettings {
+                task: t.task,
+                enabled: t.enabled,
+                process: t.process,
+                tool_radius: t.tool_radius_mm * MM,
+                overlap: t.overlap_mm * MM,
+                standoff: t.standoff_mm * MM,
+                angle_tolerance: t.angle_tolerance_deg.to_radians(),
+                linear_deviation: t.linear_deviation_mm * MM,
+                arc_deviation: t.arc_deviation_mm * MM,
+                use_arcs: t.use_arcs,
+                speed: t.speed_mm_s * MM,
+                transition: t.transition,
+            })
+            .collect();
+        Ok(Project {
+            name: self.name,
+            robots,
+            holder,
+            workpiece: Workpiece { source, placement },
+            tasks,
+            prepare: PrepareSettings {
+                repair: self.prepare.repair,
+                remesh: self.prepare.remesh,
+            },
+        })
+    }
+
+    fn from_project(p: &Project, base_dir: Option<&Path>) -> Self {
+        let (shape, triangles, file, units) = match &p.workpiece.source {
+            WorkpieceSource::Builtin { shape, triangles } => {
+                (Some(shape.clone()), Some(*triangles), None, None)
+            }
+            WorkpieceSource::File { path, units } => {
+                let rel = base_dir
+                    .and_then(|d| path.strip_prefix(d).ok())
+                    .map_or_else(|| path.clone(), Path::to_path_buf);
+                (None, None, Some(rel), Some(*units))
+            }
+        };
+        let (placement, pose) = match &p.workpiece.placement {
+            Placement::Auto => ("auto".to_owned(), None),
+            Placement::Pose { pose } => ("pose".to_owned(), Some(FilePose::from_pose(pose))),
+        };
+        Self {
+            version: PROJECT_VERSION,
+            name: p.name.clone(),
+            workpiece: FileWorkpiece {
+                shape,
+                triangles,
+                file,
+                units,
+                placement,
+                pose,
+            },
+            holder: FileHolder {
+                name: p.holder.name.clone(),
+                pose: FilePose::from_pose(&p.holder.pose),
+                top_size_mm: p.holder.top_size.map(|v| round_mm(v / MM)),
+                height_mm: round_mm(p.holder.height / MM),
+            },
+            robots: p
+                .robots
+                .iter()
+                .map(|r| FileRobot {
+                    task: r.task.clone(),
+                    model: r.model,
+                    base: FilePose::from_pose(&r.base),
+                    tool: FileTool {
+                        name: r.tool.name.clone(),
+                        tcp: FilePose::from_pose(&r.tool.tcp),
+                        mass_kg: r.tool.mass_kg,
+                        cog_mm: to_mm3(&r.tool.cog),
+                        signal: r.tool.signal.clone(),
+                        geometry: r
+                            .tool
+                            .geometry
+                            .iter()
+                            .map(|s| match s {
+                                Solid::Cylinder { from, to, radius } => FileSolid::Cylinder {
+                                    from_mm: to_mm3(from),
+                                    to_mm: to_mm3(to),
+                                    radius_mm: round_mm(radius / MM),
+                                },
+                                Solid::Box {
+                                    center,
+                                    half_extents,
+                                } => FileSolid::Box {
+                                    center: FilePose::from_pose(center),
+                                    size_mm: to_mm3(&Point3::from(half_extents * 2.0)),
+                                },
+                                Solid::Sphere { center, radius } => FileSolid::Sphere {
+                                    center_mm: to_mm3(center),
+                                    radius_mm: round_mm(radius / MM),
+                                },
+                            })
+                            .collect(),
+                    },
+                })
+                .collect(),
+            tasks: p
+                .tasks
+                .iter()
+                .map(|t| FileTask {
+                    task: t.task.clone(),
+                    enabled: t.enabled,
+                    process: t.process,
+                    tool_radius_mm: round_mm(t.tool_radius / MM),
+                    overlap_mm: round_mm(t.overlap / MM),
+                    standoff_mm: round_mm(t.standoff / MM),
+                    angle_tolerance_deg: round_mm(t.angle_tolerance.to_degrees()),
+                    linear_deviation_mm: round_mm(t.linear_deviation / MM),
+                    arc_deviation_mm: round_mm(t.arc_deviation / MM),
+                    use_arcs: t.use_arcs,
+                    speed_mm_s: round_mm(t.speed / MM),
+                    transition: t.transition,
+                })
+                .collect(),
+            prepare: FilePrepare {
+                repair: p.prepare.repair,
+                remesh: p.prepare.remesh,
+            },
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Public API.
+
+const HEADER: &str = "# RoSi3D project file. Lengths in millimetres, angles in degrees,\n\
+# quaternions in ABB order [w, x, y, z]. Poses: robot bases and the holder in the world frame\n\
+# (z up), tool TCPs in the robot flange frame, the workpiece pose in the holder frame.\n\n";
+
+/// The project as TOML text (deterministic).
+#[must_use]
+pub fn to_toml_string(project: &Project) -> String {
+    to_toml_string_in(project, None)
+}
+
+/// The project as TOML text, with a file workpiece path written relative to `base_dir`.
+#[must_use]
+pub fn to_toml_string_in(project: &Project, base_dir: Option<&Path>) -> String {
+    let body = toml::to_string(&FileProject::from_project(project, base_dir))
+        .unwrap_or_else(|e| format!("# internal error, please report: {e}\n"));
+    format!("{HEADER}{body}")
+}
+
+/// Parse and validate a project from TOML text. `path` names the file in errors and is the base
+/// for relative workpiece paths.
+///
+/// # Errors
+/// [`ProjectFileError::Parse`] (with line and column) or [`ProjectFileError::Invalid`].
+pub fn from_toml_str(text: &str, path: Option<&Path>) -> Result<Project, ProjectFileError> {
+    let file = path.map_or_else(|| "<string>".to_owned(), |p| p.display().to_string());
+    let parsed: FileProject = toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+        ProjectFileError::Parse {
+            file: file.clone(),
+            line,
+            column,
+            message: e.message().to_owned(),
+        }
+    })?;
+    let base = path.and_then(Path::parent);
+    let project =
+        parsed
+            .into_project(base)
+            .map_err(|(field, message)| ProjectFileError::Invalid {
+                file: file.clone(),
+                field,
+                message,
+            })?;
+    project.validate().map_err(|e| match e {
+        rosi_cell::ProjectError::Invalid { field, message } => ProjectFileError::Invalid {
+            file: file.clone(),
+            field,
+            message,
+        },
+        other => ProjectFileError::Invalid {
+            file: file.clone(),
+            field: String::new(),
+            message: other.to_string(),
+        },
+    })?;
+    Ok(project)
+}
+
+/// Read and validate a project file.
+///
+/// # Errors
+/// As [`from_toml_str`], plus [`ProjectFileError::Io`].
+pub fn load(path: &Path) -> Result<Project, ProjectFileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ProjectFileError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    from_toml_str(&text, Some(path))
+}
+
+/// Save a project atomically (temporary file, flush, sync, rename): an existing file is either
+/// replaced whole or left untouched.
+///
+/// # Errors
+/// [`ProjectFileError::Io`].
+pub fn save(path: &Path, project: &Project) -> Result<(), ProjectFileError> {
+    let text = to_toml_string_in(project, path.parent());
+    crate::mesh::write_atomic(path, |w| w.write_all(text.as_bytes())).map_err(|source| {
+        ProjectFileError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    })
+}
+
+/// 1-based line and column of byte offset `pos` in `text`.
+fn line_col(text: &str, pos: usize) -> (usize, usize) {
+    let pos = pos.min(text.len());
+    let before = &text.as_bytes()[..pos];
+    let line = before.iter().filter(|b| **b == b'\n').count() + 1;
+    let col_start = before
+        .iter()
+        .rposition(|b| *b == b'\n')
+        .map_or(0, |i| i + 1);
+    let column = String::from_utf8_lossy(&before[col_start..])
+        .chars()
+        .count()
+        + 1;
+    (line, column)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_col_counts_from_one() {
+        assert_eq!(line_col("ab\ncd", 0), (1, 1));
+        assert_eq!(line_col("ab\ncd", 4), (2, 2));
+    }
+}

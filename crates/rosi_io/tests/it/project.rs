@@ -1,0 +1,131 @@
+//! Project file: round trips, defaults, errors with line and column, atomic saves.
+use rosi_cell::{Placement, Project, WorkpieceSource};
+use rosi_io::project::{self, from_toml_str, to_toml_string, ProjectFileError};
+
+#[test]
+fn default_project_round_trips_exactly() {
+    let p = Project::default();
+    let text = to_toml_string(&p);
+    let back = from_toml_str(&text, None).unwrap();
+    assert_eq!(to_toml_string(&back), text, "text is stable");
+    // SI values survive to 1e-12 m.
+    for (a, b) in p.robots.iter().zip(&back.robots) {
+        assert!((a.base.translation.vector - b.base.translation.vector).norm() < 1e-12);
+        assert!(a.base.rotation.angle_to(&b.base.rotation) < 1e-9);
+        assert!((a.tool.tcp.translation.vector - b.tool.tcp.translation.vector).norm() < 1e-12);
+        assert_eq!(a.tool.geometry.len(), b.tool.geometry.len());
+    }
+    for (a, b) in p.tasks.iter().zip(&back.tasks) {
+        assert!((a.speed - b.speed).abs() < 1e-12);
+        assert!((a.angle_tolerance - b.angle_tolerance).abs() < 1e-12);
+        assert_eq!(a.process, b.process);
+    }
+}
+
+#[test]
+fn default_file_uses_millimetres_and_degrees() {
+    let text = to_toml_string(&Project::default());
+    assert!(text.contains("version = 1"), "{text}");
+    assert!(text.contains("speed_mm_s = 200.0"), "{text}");
+    assert!(text.contains("angle_tolerance_deg = 20.0"), "{text}");
+    assert!(text.contains("model = \"IRB4400_60\""), "{text}");
+}
+
+fn default_text() -> String {
+    to_toml_string(&Project::default())
+}
+
+#[test]
+fn unknown_key_names_line_and_column() {
+    let text = default_text().replacen("speed_mm_s = 200.0", "speed_mm_s = 200.0\nspeeed = 3", 1);
+    let line = text.lines().position(|l| l.starts_with("speeed")).unwrap() + 1;
+    let e = from_toml_str(&text, Some(std::path::Path::new("p.toml"))).unwrap_err();
+    let msg = e.to_string();
+    match e {
+        ProjectFileError::Parse {
+            line: l, column, ..
+        } => {
+            assert_eq!(l, line, "{msg}");
+            assert_eq!(column, 1, "{msg}");
+        }
+        other => panic!("wrong error {other:?}"),
+    }
+    assert!(msg.starts_with(&format!("p.toml:{line}:1:")), "{msg}");
+    assert!(msg.contains("speeed"), "{msg}");
+}
+
+#[test]
+fn wrong_type_names_line_and_column() {
+    let text = default_text().replacen("standoff_mm = 150.0", "standoff_mm = \"far\"", 1);
+    let line = text.lines().position(|l| l.contains("\"far\"")).unwrap() + 1;
+    let msg = from_toml_str(&text, None).unwrap_err().to_string();
+    assert!(msg.starts_with(&format!("<string>:{line}:")), "{msg}");
+}
+
+#[test]
+fn missing_and_wrong_version_are_errors() {
+    let text = default_text().replacen("version = 1\n", "", 1);
+    assert!(from_toml_str(&text, None)
+        .unwrap_err()
+        .to_string()
+        .contains("version"));
+    let text = default_text().replacen("version = 1", "version = 7", 1);
+    let msg = from_toml_str(&text, None).unwrap_err().to_string();
+    assert!(msg.contains("unsupported project version 7"), "{msg}");
+}
+
+#[test]
+fn out_of_range_values_name_the_key() {
+    let text = default_text().replacen("speed_mm_s = 200.0", "speed_mm_s = 9000.0", 1);
+    let msg = from_toml_str(&text, None).unwrap_err().to_string();
+    assert!(msg.contains("tasks[0].speed_mm_s"), "{msg}");
+    let text = default_text().replacen("mass_kg = 1.5", "mass_kg = 0.0", 1);
+    let msg = from_toml_str(&text, None).unwrap_err().to_string();
+    assert!(msg.contains("robots[0].tool.mass_kg"), "{msg}");
+}
+
+#[test]
+fn file_workpiece_path_is_relative_to_the_project() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut p = Project::default();
+    p.workpiece.source = WorkpieceSource::File {
+        path: dir.path().join("parts/hood.stl"),
+        units: rosi_core::units::LengthUnit::Mm,
+    };
+    p.workpiece.placement = Placement::Auto;
+    let path = dir.path().join("project.toml");
+    project::save(&path, &p).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("file = \"parts/hood.stl\""), "{text}");
+    let back = project::load(&path).unwrap();
+    assert_eq!(back.workpiece.source, p.workpiece.source);
+}
+
+#[test]
+fn failed_save_leaves_the_old_file_intact() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("project.toml");
+    project::save(&path, &Project::default()).unwrap();
+    let before = std::fs::read(&path).unwrap();
+    // Saving into a directory that does not exist fails and touches nothing.
+    let bad = dir.path().join("missing/project.toml");
+    assert!(matches!(
+        project::save(&bad, &Project::default()),
+        Err(ProjectFileError::Io { .. })
+    ));
+    assert_eq!(std::fs::read(&path).unwrap(), before);
+    // No temporary files are left behind.
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+}
+
+#[test]
+fn missing_file_is_an_io_error_naming_it() {
+    let msg = project::load(std::path::Path::new("/nonexistent/p.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("/nonexistent/p.toml"), "{msg}");
+}
