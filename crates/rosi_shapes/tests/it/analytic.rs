@@ -1,0 +1,128 @@
+//! Analytic areas and volumes of the shapes, from their nominal dimensions.
+
+use std::f64::consts::PI;
+
+use rosi_shapes::dims::*;
+use rosi_shapes::ShapeKind;
+
+fn cap_radius(a: f64, h: f64) -> f64 {
+    (a * a + h * h) / (2.0 * h)
+}
+
+fn cap_volume(rho: f64, h: f64) -> f64 {
+    PI * h * h * (3.0 * rho - h) / 3.0
+}
+
+fn hood_z(x: f64, y: f64) -> f64 {
+    let s = (x / (HOOD_LENGTH / 2.0) + 1.0) / 2.0;
+    let v = y / (HOOD_WIDTH / 2.0);
+    HOOD_FALL * (1.0 - s * s) + HOOD_CROWN * (1.0 - v * v) * (1.0 - 0.5 * s)
+}
+
+/// The area of the hood by the midpoint rule on a 600 × 400 grid with analytic slopes.
+fn hood_area() -> f64 {
+    let (a, b) = (HOOD_LENGTH / 2.0, HOOD_WIDTH / 2.0);
+    let (nx, ny) = (600, 400);
+    let (dx, dy) = (HOOD_LENGTH / f64::from(nx), HOOD_WIDTH / f64::from(ny));
+    let mut area = 0.0;
+    for i in 0..nx {
+        for j in 0..ny {
+            let x = -a + dx * (f64::from(i) + 0.5);
+            let y = -b + dy * (f64::from(j) + 0.5);
+            let s = (x / a + 1.0) / 2.0;
+            let v = y / b;
+            // dz/dx = dz/ds · 1/(2a), dz/dy = dz/dv · 1/b
+            let zs = -2.0 * HOOD_FALL * s - 0.5 * HOOD_CROWN * (1.0 - v * v);
+            let zv = -2.0 * HOOD_CROWN * v * (1.0 - 0.5 * s);
+            let (zx, zy) = (zs / (2.0 * a), zv / b);
+            area += (1.0 + zx * zx + zy * zy).sqrt() * dx * dy;
+        }
+    }
+    area
+}
+
+/// The analytic surface area (m²).
+pub fn area(kind: ShapeKind) -> f64 {
+    match kind {
+        ShapeKind::Demonstrator => {
+            let r = DEMONSTRATOR_DIAMETER / 2.0;
+            let a = DEMONSTRATOR_DOME_DIAMETER / 2.0;
+            let rho = cap_radius(a, DEMONSTRATOR_DOME_HEIGHT);
+            PI * r * r
+                + 2.0 * PI * r * DEMONSTRATOR_DISC_THICKNESS
+                + PI * (r * r - a * a)
+                + 2.0 * PI * rho * DEMONSTRATOR_DOME_HEIGHT
+        }
+        ShapeKind::Cube => 6.0 * CUBE_EDGE * CUBE_EDGE,
+        ShapeKind::Torus => 4.0 * PI * PI * TORUS_MAJOR_RADIUS * TORUS_MINOR_RADIUS,
+        ShapeKind::Hood => hood_area(),
+        ShapeKind::Bowl => {
+            let (r, h, w) = (BOWL_DIAMETER / 2.0, BOWL_DEPTH, BOWL_WALL);
+            let rho = cap_radius(r, h);
+            let ri2 = (rho - w).powi(2) - (rho - h).powi(2);
+            2.0 * PI * rho * h + 2.0 * PI * (rho - w) * (h - w) + PI * (r * r - ri2)
+        }
+        ShapeKind::PlateHoles => {
+            let holes: f64 = PLATE_HOLES.iter().map(|h| PI * h.2 * h.2 / 4.0).sum();
+            let walls: f64 = PLATE_HOLES.iter().map(|h| PI * h.2 * PLATE_THICKNESS).sum();
+            2.0 * (PLATE_LENGTH * PLATE_WIDTH - holes)
+                + 2.0 * (PLATE_LENGTH + PLATE_WIDTH) * PLATE_THICKNESS
+                + walls
+        }
+        _ => unreachable!("a new shape needs its analytic area"),
+    }
+}
+
+/// The analytic enclosed volume (m³); for the hood, the volume between the sheet and z = 0.
+pub fn volume(kind: ShapeKind) -> f64 {
+    match kind {
+        ShapeKind::Demonstrator => {
+            let r = DEMONSTRATOR_DIAMETER / 2.0;
+            let a = DEMONSTRATOR_DOME_DIAMETER / 2.0;
+            let rho = cap_radius(a, DEMONSTRATOR_DOME_HEIGHT);
+            PI * r * r * DEMONSTRATOR_DISC_THICKNESS + cap_volume(rho, DEMONSTRATOR_DOME_HEIGHT)
+        }
+        ShapeKind::Cube => CUBE_EDGE.powi(3),
+        ShapeKind::Torus => 2.0 * PI * PI * TORUS_MAJOR_RADIUS * TORUS_MINOR_RADIUS.powi(2),
+        ShapeKind::Hood => HOOD_LENGTH * HOOD_WIDTH * (2.0 * HOOD_FALL / 3.0 + HOOD_CROWN / 2.0),
+        ShapeKind::Bowl => {
+            let (r, h, w) = (BOWL_DIAMETER / 2.0, BOWL_DEPTH, BOWL_WALL);
+            let rho = cap_radius(r, h);
+            cap_volume(rho, h) - cap_volume(rho - w, h - w)
+        }
+        ShapeKind::PlateHoles => {
+            let holes: f64 = PLATE_HOLES.iter().map(|h| PI * h.2 * h.2 / 4.0).sum();
+            (PLATE_LENGTH * PLATE_WIDTH - holes) * PLATE_THICKNESS
+        }
+        _ => unreachable!("a new shape needs its analytic volume"),
+    }
+}
+
+/// The nominal bounding box `(min, max)`.
+pub fn bbox(kind: ShapeKind) -> ([f64; 3], [f64; 3]) {
+    let sym = |x: f64, y: f64, z: f64| ([-x / 2.0, -y / 2.0, 0.0], [x / 2.0, y / 2.0, z]);
+    match kind {
+        ShapeKind::Demonstrator => sym(
+            DEMONSTRATOR_DIAMETER,
+            DEMONSTRATOR_DIAMETER,
+            DEMONSTRATOR_DISC_THICKNESS + DEMONSTRATOR_DOME_HEIGHT,
+        ),
+        ShapeKind::Cube => sym(CUBE_EDGE, CUBE_EDGE, CUBE_EDGE),
+        ShapeKind::Torus => {
+            let d = 2.0 * (TORUS_MAJOR_RADIUS + TORUS_MINOR_RADIUS);
+            sym(d, d, 2.0 * TORUS_MINOR_RADIUS)
+        }
+        ShapeKind::Hood => sym(HOOD_LENGTH, HOOD_WIDTH, hood_z(-HOOD_LENGTH / 2.0, 0.0)),
+        ShapeKind::Bowl => sym(BOWL_DIAMETER, BOWL_DIAMETER, BOWL_DEPTH),
+        ShapeKind::PlateHoles => sym(PLATE_LENGTH, PLATE_WIDTH, PLATE_THICKNESS),
+        _ => unreachable!("a new shape needs its box"),
+    }
+}
+
+#[test]
+fn the_hood_crown_is_as_documented() {
+    let crown = bbox(ShapeKind::Hood).1[2];
+    assert!((crown - 0.090).abs() < 1e-12, "{crown}");
+    // lowest point at the front corners
+    assert!(hood_z(HOOD_LENGTH / 2.0, HOOD_WIDTH / 2.0).abs() < 1e-12);
+}
