@@ -1,0 +1,5 @@
+//! Integration tests of rosi_cad: the sample files, malformed inputs, the worker process.
+
+mod malformed;
+mod samples;
+mod util;
