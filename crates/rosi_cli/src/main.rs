@@ -1,7 +1,11 @@
 //! `rosi3d` — the RoSi3D command line. Glue only: every verb parses its arguments, calls the
 //! job layer or a library, and prints the answer. Exit codes: 0 success, 1 a planning result that
 //! is not usable, 2 bad input.
-#![expect(clippy::print_stdout, clippy::print_stderr, reason = "the CLI prints its results")]
+#![expect(
+    clippy::print_stdout,
+    clippy::print_stderr,
+    reason = "the CLI prints its results"
+)]
 
 use std::process::ExitCode;
 
@@ -9,6 +13,9 @@ use clap::{Parser, Subcommand};
 
 mod import;
 mod kin;
+mod mesh;
+mod plan;
+mod progress;
 
 /// RoSi3D: automatic spray-painting and drying programs for two cooperating ABB robots.
 #[derive(Debug, Parser)]
@@ -20,6 +27,16 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Plan the built-in demonstrator in the default cell and write all outputs.
+    Demo(plan::DemoArgs),
+    /// Plan a workpiece (and/or a project) and write all outputs.
+    Plan(plan::PlanArgs),
+    /// Write the default project file.
+    New(plan::NewArgs),
+    /// Generate a built-in workpiece (`--list` shows them).
+    Shape(mesh::ShapeArgs),
+    /// Counts and quality figures of a mesh or CAD file.
+    MeshStats(mesh::MeshStatsArgs),
     /// Forward kinematics: joint angles (deg) → tool0/TCP pose (mm, quaternion) and confdata.
     Fk(kin::FkArgs),
     /// Inverse kinematics: every joint solution for a TCP pose, with confdata.
@@ -29,8 +46,20 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
     let result = match &cli.command {
+        Command::Demo(a) => plan::run_demo(a),
+        Command::Plan(a) => plan::run_plan(a),
+        Command::New(a) => plan::run_new(a),
+        Command::Shape(a) => mesh::run_shape(a),
+        Command::MeshStats(a) => mesh::run_mesh_stats(a),
         Command::Fk(a) => kin::run_fk(a),
         Command::Ik(a) => kin::run_ik(a),
         Command::Import(a) => import::run_import(a),

@@ -1,0 +1,160 @@
+//! `rosi3d demo`, `rosi3d plan`, `rosi3d new`.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{bail, Context};
+use rosi_cell::{Project, WorkpieceSource};
+use rosi_core::units::LengthUnit;
+use rosi_job::PlanOptions;
+
+use crate::progress::CliProgress;
+
+/// Arguments of `rosi3d demo`.
+#[derive(Debug, clap::Args)]
+pub struct DemoArgs {
+    /// Output folder.
+    #[arg(long, default_value = "out/demo")]
+    pub out: PathBuf,
+    /// Write no timings, so that two runs give byte-identical outputs.
+    #[arg(long)]
+    pub reproducible: bool,
+}
+
+/// Arguments of `rosi3d plan`.
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    /// The workpiece: STEP, IGES, STL, OBJ or PLY (overrides the project's workpiece).
+    #[arg(long)]
+    pub workpiece: Option<PathBuf>,
+    /// The project file (default: the built-in default cell and process parameters).
+    #[arg(long)]
+    pub project: Option<PathBuf>,
+    /// Length unit of a mesh workpiece file (CAD files carry their own).
+    #[arg(long, default_value = "mm")]
+    pub units: LengthUnit,
+    /// Output folder (default: out/<workpiece name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write no timings, so that two runs give byte-identical outputs.
+    #[arg(long)]
+    pub reproducible: bool,
+    /// CAD import time limit in seconds.
+    #[arg(long, default_value_t = 120.0)]
+    pub cad_timeout: f64,
+}
+
+/// Arguments of `rosi3d new`.
+#[derive(Debug, clap::Args)]
+pub struct NewArgs {
+    /// The project file to write.
+    pub file: PathBuf,
+    /// Replace an existing file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn run_demo(args: &DemoArgs) -> anyhow::Result<ExitCode> {
+    println!("RoSi3D demo: default cell, built-in demonstrator workpiece");
+    run(
+        &Project::default(),
+        &args.out,
+        args.reproducible,
+        &PlanOptions::default(),
+    )
+}
+
+pub fn run_plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
+    let mut project = match &args.project {
+        Some(p) => rosi_io::project::load(p)?,
+        None => Project::default(),
+    };
+    if let Some(w) = &args.workpiece {
+        if !w.exists() {
+            bail!("{}: no such workpiece file", w.display());
+        }
+        project.workpiece.source = WorkpieceSource::File {
+            path: w.clone(),
+            units: args.units,
+        };
+    } else if args.project.is_none() {
+        bail!("give --workpiece FILE or --project FILE (or run `rosi3d demo`)");
+    }
+    let out = args.out.clone().unwrap_or_else(|| {
+        let stem = match &project.workpiece.source {
+            WorkpieceSource::File { path, .. } => path
+                .file_stem()
+                .map_or_else(|| "plan".to_owned(), |s| s.to_string_lossy().into_owned()),
+            WorkpieceSource::Builtin { shape, .. } => shape.clone(),
+        };
+        PathBuf::from("out").join(stem)
+    });
+    if !(args.cad_timeout > 0.0 && args.cad_timeout.is_finite()) {
+        bail!("--cad-timeout must be a positive number of seconds");
+    }
+    let opts = PlanOptions {
+        cad: rosi_cad::CadImportOptions {
+            timeout: std::time::Duration::from_secs_f64(args.cad_timeout),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    run(&project, &out, args.reproducible, &opts)
+}
+
+fn run(
+    project: &Project,
+    out: &Path,
+    reproducible: bool,
+    opts: &PlanOptions,
+) -> anyhow::Result<ExitCode> {
+    let opts = PlanOptions {
+        reproducible,
+        ..opts.clone()
+    };
+    let mut progress = CliProgress::new();
+    let outcome = rosi_job::plan(project, out, &opts, &mut progress)?;
+    let rep = &outcome.report;
+    for w in &rep.warnings {
+        eprintln!("warning: [{}] {}", w.stage, w.message);
+    }
+    let prepared = &rep.workpiece.prepared;
+    println!(
+        "workpiece: {} triangles, {:.0} × {:.0} × {:.0} mm, area {:.0} cm²",
+        prepared.triangles,
+        prepared.size_mm[0],
+        prepared.size_mm[1],
+        prepared.size_mm[2],
+        prepared.area_mm2 / 100.0
+    );
+    let missing: Vec<&str> = rep
+        .stages
+        .iter()
+        .filter(|s| s.status == rosi_job::StageStatus::Missing)
+        .map(|s| s.stage.name())
+        .collect();
+    if !missing.is_empty() {
+        println!(
+            "not planned by this build (reported as missing, nothing invented): {}",
+            missing.join(", ")
+        );
+    }
+    println!("results in {}:", out.display());
+    for f in &outcome.files {
+        println!("  {}", f.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn run_new(args: &NewArgs) -> anyhow::Result<ExitCode> {
+    if args.file.exists() && !args.force {
+        bail!(
+            "{}: exists already (use --force to replace it)",
+            args.file.display()
+        );
+    }
+    rosi_io::project::save(&args.file, &Project::default())
+        .with_context(|| format!("writing {}", args.file.display()))?;
+    println!("wrote the default project to {}", args.file.display());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,475 @@
+//! The planning pipeline: load → repair → remesh → place → segment → cover → order → motion →
+//! cooperate → simulate → export, then the output folder.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rosi_cad::{CadImportOptions, CadImportReport};
+use rosi_cell::{Placement, Project, WorkpieceSource};
+use rosi_core::math::{Point3, Pose, Translation3};
+use rosi_core::mesh::repair::{self, RepairOptions, RepairReport};
+use rosi_core::mesh::{MeshStats, TriMesh};
+use rosi_core::Warnings;
+use rosi_io::mesh::{MeshFormat, ReadOptions, WriteOptions};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::report::{self, Report};
+
+/// The stages of a planning job, in order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    /// Read the workpiece (built-in shape, mesh file or CAD file).
+    Load,
+    /// Weld, drop degenerate and duplicate faces, orient.
+    Repair,
+    /// Feature-preserving isotropic remeshing.
+    Remesh,
+    /// Place the workpiece on the holder (the work object).
+    Place,
+    /// Segmentation into patches.
+    Segment,
+    /// Raster paths per patch and task.
+    Cover,
+    /// Patch order and transitions.
+    Order,
+    /// Targets, IK configurations, collision checks, timing.
+    Motion,
+    /// Sequencing of the two robots (sync points).
+    Cooperate,
+    /// Film thickness and drying dose.
+    Simulate,
+    /// RAPID programs and motion files.
+    Export,
+    /// The output folder (project, report, workpiece).
+    Write,
+}
+
+impl Stage {
+    /// Every stage in pipeline order.
+    pub const ALL: [Stage; 12] = [
+        Stage::Load,
+        Stage::Repair,
+        Stage::Remesh,
+        Stage::Place,
+        Stage::Segment,
+        Stage::Cover,
+        Stage::Order,
+        Stage::Motion,
+        Stage::Cooperate,
+        Stage::Simulate,
+        Stage::Export,
+        Stage::Write,
+    ];
+
+    /// The stage's name as in reports (`"load"`, `"remesh"`, ...).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Load => "load",
+            Stage::Repair => "repair",
+            Stage::Remesh => "remesh",
+            Stage::Place => "place",
+            Stage::Segment => "segment",
+            Stage::Cover => "cover",
+            Stage::Order => "order",
+            Stage::Motion => "motion",
+            Stage::Cooperate => "cooperate",
+            Stage::Simulate => "simulate",
+            Stage::Export => "export",
+            Stage::Write => "write",
+        }
+    }
+
+    /// What the stage does, for people.
+    #[must_use]
+    pub fn title(self) -> &'static str {
+        match self {
+            Stage::Load => "load workpiece",
+            Stage::Repair => "repair mesh",
+            Stage::Remesh => "remesh (isotropic)",
+            Stage::Place => "place on holder",
+            Stage::Segment => "segment into patches",
+            Stage::Cover => "coverage paths",
+            Stage::Order => "patch order and transitions",
+            Stage::Motion => "motion planning and collision checks",
+            Stage::Cooperate => "two-robot sequencing",
+            Stage::Simulate => "coating simulation",
+            Stage::Export => "RAPID export",
+            Stage::Write => "write output folder",
+        }
+    }
+}
+
+/// How a stage ended.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "lowercase")]
+pub enum StageStatus {
+    /// The stage ran.
+    Done,
+    /// The stage exists but was switched off or had nothing to do.
+    Skipped {
+        /// Why.
+        reason: String,
+    },
+    /// The stage is not implemented in this build; nothing was produced for it.
+    Missing,
+}
+
+/// Receives progress events of a job (a CLI progress bar, web-app events).
+pub trait Progress {
+    /// A stage begins.
+    fn stage_started(&mut self, stage: Stage);
+    /// Work inside a stage: `done` of `total` units.
+    fn stage_progress(&mut self, stage: Stage, done: u64, total: u64) {
+        let _ = (stage, done, total);
+    }
+    /// A stage ended.
+    fn stage_finished(&mut self, stage: Stage, status: &StageStatus, seconds: f64);
+}
+
+/// A [`Progress`] that ignores everything.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn stage_started(&mut self, _stage: Stage) {}
+    fn stage_finished(&mut self, _stage: Stage, _status: &StageStatus, _seconds: f64) {}
+}
+
+/// Options of a job that are not part of the project.
+#[derive(Clone, Debug, Default)]
+pub struct PlanOptions {
+    /// Write `null` for all timings, so that two runs give byte-identical reports.
+    pub reproducible: bool,
+    /// CAD import settings (deflections, time limit, worker).
+    pub cad: CadImportOptions,
+}
+
+/// Why a job could not run. [`JobError::exit_code`] maps it onto the CLI contract.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum JobError {
+    /// Bad input: a file that cannot be read or parsed, an invalid project.
+    #[error("{0}")]
+    Input(String),
+    /// Writing the output failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+impl JobError {
+    /// The process exit code: 2 for bad input, 2 for I/O failures too (the user's folder).
+    #[must_use]
+    pub fn exit_code(&self) -> u8 {
+        2
+    }
+}
+
+/// A loaded workpiece, in the file's own frame (metres).
+#[derive(Clone, Debug)]
+pub struct LoadedWorkpiece {
+    /// The mesh.
+    pub mesh: TriMesh,
+    /// `builtin`, `mesh` or `cad`.
+    pub kind: &'static str,
+    /// For people: the shape name or the file path.
+    pub description: String,
+    /// The CAD import report, for CAD files.
+    pub cad_report: Option<CadImportReport>,
+}
+
+/// Whether `path` names a STEP or IGES file (by extension).
+#[must_use]
+pub fn is_cad_path(path: &Path) -> bool {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    matches!(ext.as_str(), "step" | "stp" | "iges" | "igs")
+}
+
+/// Load the workpiece of `source`.
+///
+/// # Errors
+/// [`JobError::Input`] naming the file and what is wrong.
+pub fn load_workpiece(
+    source: &WorkpieceSource,
+    opts: &PlanOptions,
+    warnings: &mut Warnings,
+) -> Result<LoadedWorkpiece, JobError> {
+    match source {
+        WorkpieceSource::Builtin { shape, triangles } => {
+            let kind: rosi_shapes::ShapeKind = shape
+                .parse()
+                .map_err(|e: rosi_shapes::ShapeError| JobError::Input(e.to_string()))?;
+            let mesh = rosi_shapes::generate(
+                kind,
+                &rosi_shapes::ShapeOptions::default().with_target_triangles(*triangles),
+            );
+            Ok(LoadedWorkpiece {
+                mesh,
+                kind: "builtin",
+                description: kind.name().to_owned(),
+                cad_report: None,
+            })
+        }
+        WorkpieceSource::File { path, units } => {
+            if is_cad_path(path) {
+                let cad = rosi_cad::import_path(path, &opts.cad)
+                    .map_err(|e| JobError::Input(e.to_string()))?;
+                warnings.extend(cad.warnings);
+                Ok(LoadedWorkpiece {
+                    mesh: cad.mesh,
+                    kind: "cad",
+                    description: path.display().to_string(),
+                    cad_report: Some(cad.report),
+                })
+            } else {
+                if MeshFormat::from_path(path).is_none() {
+                    return Err(JobError::Input(format!(
+                        "{}: unknown workpiece format (expected .stl, .obj, .ply, .step, .stp, .iges or .igs)",
+                        path.display()
+                    )));
+                }
+                let mesh =
+                    rosi_io::mesh::read_mesh_path(path, &ReadOptions::default().with_units(*units))
+                        .map_err(|e| JobError::Input(e.to_string()))?;
+                Ok(LoadedWorkpiece {
+                    mesh,
+                    kind: "mesh",
+                    description: path.display().to_string(),
+                    cad_report: None,
+                })
+            }
+        }
+    }
+}
+
+/// The work-object frame in the world: the holder frame composed with the placement. For
+/// [`Placement::Auto`] the part is centred on the table top in x/y with its lowest point on it,
+/// in its file's orientation. Mesh coordinates are work-object coordinates.
+#[must_use]
+pub fn place_workpiece(mesh: &TriMesh, project: &Project) -> Pose {
+    let on_holder = match &project.workpiece.placement {
+        Placement::Pose { pose } => *pose,
+        Placement::Auto => match mesh.bounding_box() {
+            Some(b) => {
+                let c = b.center();
+                Pose::from_parts(Translation3::new(-c.x, -c.y, -b.min.z), Default::default())
+            }
+            None => Pose::identity(),
+        },
+    };
+    project.holder.pose * on_holder
+}
+
+/// The result of [`plan`].
+#[derive(Clone, Debug)]
+pub struct PlanOutcome {
+    /// Every figure of the run (also written as `report.json`).
+    pub report: Report,
+    /// The files written, in order.
+    pub files: Vec<PathBuf>,
+}
+
+struct Timer<'a> {
+    progress: &'a mut dyn Progress,
+    stages: Vec<report::StageRecord>,
+    reproducible: bool,
+}
+
+impl Timer<'_> {
+    fn run<T>(
+        &mut self,
+        stage: Stage,
+        f: impl FnOnce() -> Result<(T, StageStatus), JobError>,
+    ) -> Result<T, JobError> {
+        self.progress.stage_started(stage);
+        let t = Instant::now();
+        let (value, status) = f()?;
+        let s = t.elapsed().as_secs_f64();
+        self.progress.stage_finished(stage, &status, s);
+        self.stages.push(report::StageRecord {
+            stage,
+            title: stage.title().to_owned(),
+            status,
+            seconds: (!self.reproducible).then_some(s),
+        });
+        Ok(value)
+    }
+
+    fn missing(&mut self, stage: Stage) {
+        self.progress.stage_started(stage);
+        self.progress
+            .stage_finished(stage, &StageStatus::Missing, 0.0);
+        self.stages.push(report::StageRecord {
+            stage,
+            title: stage.title().to_owned(),
+            status: StageStatus::Missing,
+            seconds: None,
+        });
+    }
+}
+
+/// Run the whole job for `project` and write the output folder `out_dir`.
+///
+/// # Errors
+/// [`JobError::Input`] for a workpiece or project that cannot be used, [`JobError::Io`] when
+/// the output cannot be written.
+pub fn plan(
+    project: &Project,
+    out_dir: &Path,
+    opts: &PlanOptions,
+    progress: &mut dyn Progress,
+) -> Result<PlanOutcome, JobError> {
+    project
+        .validate()
+        .map_err(|e| JobError::Input(format!("project: {e}")))?;
+    let mut warnings = Warnings::new();
+    let mut timer = Timer {
+        progress,
+        stages: Vec::new(),
+        reproducible: opts.reproducible,
+    };
+
+    let loaded = timer.run(Stage::Load, || {
+        let l = load_workpiece(&project.workpiece.source, opts, &mut warnings)?;
+        if l.mesh.is_empty() {
+            return Err(JobError::Input(format!(
+                "{}: the workpiece has no triangles",
+                l.description
+            )));
+        }
+        Ok((l, StageStatus::Done))
+    })?;
+    let input_stats = MeshStats::compute(&loaded.mesh);
+    let mut mesh = loaded.mesh.clone();
+
+    let repair_report: Option<RepairReport> = timer.run(Stage::Repair, || {
+        if project.prepare.repair {
+            let r = repair::repair(&mut mesh, &RepairOptions::default(), &mut warnings);
+            Ok((Some(r), StageStatus::Done))
+        } else {
+            Ok((
+                None,
+                StageStatus::Skipped {
+                    reason: "switched off in the project (prepare.repair)".into(),
+                },
+            ))
+        }
+    })?;
+    if mesh.is_empty() {
+        return Err(JobError::Input(format!(
+            "{}: no usable triangles after repair",
+            loaded.description
+        )));
+    }
+    if project.prepare.remesh {
+        timer.missing(Stage::Remesh);
+    } else {
+        timer.run(Stage::Remesh, || {
+            Ok((
+                (),
+                StageStatus::Skipped {
+                    reason: "switched off in the project (prepare.remesh)".into(),
+                },
+            ))
+        })?;
+    }
+    let prepared_stats = MeshStats::compute(&mesh);
+
+    let wobj = timer.run(Stage::Place, || {
+        Ok((place_workpiece(&mesh, project), StageStatus::Done))
+    })?;
+
+    for stage in [
+        Stage::Segment,
+        Stage::Cover,
+        Stage::Order,
+        Stage::Motion,
+        Stage::Cooperate,
+        Stage::Simulate,
+        Stage::Export,
+    ] {
+        timer.missing(stage);
+    }
+
+    // The output folder. The report covers every stage before writing it.
+    let mut world = mesh.clone();
+    world.transform(|p| wobj * p, |n| wobj.rotation * n);
+    let mut rep = Report::new(
+        project,
+        &loaded,
+        &wobj,
+        &input_stats,
+        &prepared_stats,
+        repair_report,
+    );
+    rep.stages.clone_from(&timer.stages);
+    rep.warnings = warnings.items().to_vec();
+    timer.progress.stage_started(Stage::Write);
+    let t = Instant::now();
+    let files = write_outputs(out_dir, project, &rep, &world)?;
+    timer
+        .progress
+        .stage_finished(Stage::Write, &StageStatus::Done, t.elapsed().as_secs_f64());
+    Ok(PlanOutcome { report: rep, files })
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> JobError + '_ {
+    move |source| JobError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn write_outputs(
+    out: &Path,
+    project: &Project,
+    rep: &Report,
+    world: &TriMesh,
+) -> Result<Vec<PathBuf>, JobError> {
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let mut files = Vec::new();
+
+    let p = out.join("project.toml");
+    // The project as planned: relative paths resolved against the output folder.
+    let mut planned = project.clone();
+    if let WorkpieceSource::File { path, .. } = &mut planned.workpiece.source {
+        *path = std::path::absolute(&*path).unwrap_or_else(|_| path.clone());
+    }
+    rosi_io::project::save(&p, &planned).map_err(|e| JobError::Input(e.to_string()))?;
+    files.push(p);
+
+    let p = out.join("workpiece.stl");
+    rosi_io::mesh::write_mesh_path(&p, world, &WriteOptions::default())
+        .map_err(|e| JobError::Input(e.to_string()))?;
+    files.push(p);
+
+    let p = out.join("report.json");
+    let json = rep.to_json();
+    rosi_io::mesh::write_atomic(&p, |w| w.write_all(json.as_bytes())).map_err(io_err(&p))?;
+    files.push(p);
+
+    let p = out.join("report.html");
+    let html = report::html(rep, world, Some(project));
+    rosi_io::mesh::write_atomic(&p, |w| w.write_all(html.as_bytes())).map_err(io_err(&p))?;
+    files.push(p);
+    Ok(files)
+}
+
+/// The centre of the work object's mesh in the world, for views.
+#[must_use]
+pub fn world_center(world: &TriMesh) -> Point3 {
+    world
+        .bounding_box()
+        .map_or_else(Point3::origin, |b| b.center())
+}

@@ -1,0 +1,600 @@
+//! `report.json` and `report.html`: every figure of a run, for programs and for people.
+//! Lengths in millimetres, angles in degrees (the reporting edge of the system).
+
+use rosi_cell::{Process, Project};
+use rosi_core::math::{quat_to_wxyz, Pose};
+use rosi_core::mesh::repair::RepairReport;
+use rosi_core::mesh::{MeshStats, TriMesh};
+use rosi_core::Warning;
+use serde::{Deserialize, Serialize};
+
+use crate::pipeline::{LoadedWorkpiece, Stage, StageStatus};
+
+/// The `report.json` schema version.
+pub const REPORT_SCHEMA: u32 = 1;
+
+/// A pose for reports: position in mm, quaternion [w, x, y, z] with w ≥ 0.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PoseMm {
+    /// Position (mm).
+    pub pos_mm: [f64; 3],
+    /// Orientation, ABB order.
+    pub quat: [f64; 4],
+}
+
+/// Round to `d` decimals (reports print stable, readable numbers).
+#[must_use]
+pub fn round(v: f64, d: i32) -> f64 {
+    let s = 10f64.powi(d);
+    let r = (v * s).round() / s;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+impl PoseMm {
+    /// The report form of `p` (mm to 1e-6, quaternion to 1e-9).
+    #[must_use]
+    pub fn from_pose(p: &Pose) -> Self {
+        let t = p.translation.vector * 1e3;
+        Self {
+            pos_mm: [round(t.x, 6), round(t.y, 6), round(t.z, 6)],
+            quat: quat_to_wxyz(&p.rotation).map(|q| round(q, 9)),
+        }
+    }
+}
+
+/// Mesh figures in report units (the `rosi3d mesh-stats` answer).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MeshFigures {
+    /// Triangles.
+    pub triangles: usize,
+    /// Vertices used by faces.
+    pub vertices: usize,
+    /// Vertices no face uses.
+    pub unreferenced_vertices: usize,
+    /// Undirected edges.
+    pub edges: usize,
+    /// Surface area (mm²).
+    pub area_mm2: f64,
+    /// Signed volume (mm³; positive for closed outward shells).
+    pub signed_volume_mm3: f64,
+    /// Bounding box corner (mm).
+    pub bbox_min_mm: [f64; 3],
+    /// Bounding box corner (mm).
+    pub bbox_max_mm: [f64; 3],
+    /// Bounding box size (mm).
+    pub size_mm: [f64; 3],
+    /// Edge-connected components.
+    pub components: usize,
+    /// Boundary loops.
+    pub boundary_loops: usize,
+    /// Boundary edges.
+    pub boundary_edges: usize,
+    /// Edges with more than two faces.
+    pub non_manifold_edges: usize,
+    /// Non-manifold vertices.
+    pub non_manifold_vertices: usize,
+    /// Every edge has exactly two faces.
+    pub closed: bool,
+    /// Degenerate faces.
+    pub degenerate_faces: usize,
+    /// Feature edges.
+    pub feature_edges: usize,
+    /// Vertex valence: mean, min, max, variance.
+    pub valence: ValenceFigures,
+    /// Inradius / circumradius ratio (0.5 = equilateral): min, p5, median, mean.
+    pub radius_ratio: RatioFigures,
+    /// Edge lengths (mm): min, mean, max.
+    pub edge_length_mm: LengthFigures,
+}
+
+/// Valence figures.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ValenceFigures {
+    /// Mean.
+    pub mean: f64,
+    /// Smallest.
+    pub min: u32,
+    /// Largest.
+    pub max: u32,
+    /// Population variance.
+    pub variance: f64,
+}
+
+/// Triangle quality figures.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RatioFigures {
+    /// Smallest.
+    pub min: f64,
+    /// 5th percentile.
+    pub p5: f64,
+    /// Median.
+    pub median: f64,
+    /// Mean.
+    pub mean: f64,
+}
+
+/// Length figures (mm).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LengthFigures {
+    /// Smallest.
+    pub min: f64,
+    /// Mean.
+    pub mean: f64,
+    /// Largest.
+    pub max: f64,
+}
+
+impl MeshFigures {
+    /// The report form of `s`.
+    #[must_use]
+    pub fn from_stats(s: &MeshStats) -> Self {
+        let mm3 = |p: rosi_core::math::Point3| {
+            [
+                round(p.x * 1e3, 6),
+                round(p.y * 1e3, 6),
+                round(p.z * 1e3, 6),
+            ]
+        };
+        let (bmin, bmax) = s
+            .bounding_box
+            .map_or(([0.0; 3], [0.0; 3]), |b| (mm3(b.min), mm3(b.max)));
+        Self {
+            triangles: s.triangles,
+            vertices: s.vertices,
+            unreferenced_vertices: s.unreferenced_vertices,
+            edges: s.edges,
+            area_mm2: round(s.area_m2 * 1e6, 6),
+            signed_volume_mm3: round(s.signed_volume_m3 * 1e9, 3),
+            bbox_min_mm: bmin,
+            bbox_max_mm: bmax,
+            size_mm: [
+                round(bmax[0] - bmin[0], 6),
+                round(bmax[1] - bmin[1], 6),
+                round(bmax[2] - bmin[2], 6),
+            ],
+            components: s.components,
+            boundary_loops: s.boundary_loops,
+            boundary_edges: s.boundary_edges,
+            non_manifold_edges: s.non_manifold_edges,
+            non_manifold_vertices: s.non_manifold_vertices,
+            closed: s.closed,
+            degenerate_faces: s.degenerate_faces,
+            feature_edges: s.feature_edges,
+            valence: ValenceFigures {
+                mean: round(s.valence.mean, 9),
+                min: s.valence.min,
+                max: s.valence.max,
+                variance: round(s.valence.variance, 9),
+            },
+            radius_ratio: RatioFigures {
+                min: round(s.quality.min, 9),
+                p5: round(s.quality.p5, 9),
+                median: round(s.quality.median, 9),
+                mean: round(s.quality.mean, 9),
+            },
+            edge_length_mm: LengthFigures {
+                min: round(s.edge_length.min * 1e3, 6),
+                mean: round(s.edge_length.mean * 1e3, 6),
+                max: round(s.edge_length.max * 1e3, 6),
+            },
+        }
+    }
+}
+
+/// The tool of a robot, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ToolFigures {
+    /// RAPID tooldata name.
+    pub name: String,
+    /// The TCP in the flange frame.
+    pub tcp: PoseMm,
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Digital output.
+    pub signal: String,
+}
+
+/// A robot of the cell, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotFigures {
+    /// RAPID task.
+    pub task: String,
+    /// Model name (`IRB4400_60`, ...).
+    pub model: String,
+    /// `spray` or `dry`.
+    pub role: String,
+    /// The base frame in the world (what the controller configuration must hold).
+    pub base_world: PoseMm,
+    /// The tool.
+    pub tool: ToolFigures,
+}
+
+/// Process parameters of a task, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TaskFigures {
+    /// RAPID task.
+    pub task: String,
+    /// Whether it runs.
+    pub enabled: bool,
+    /// `spray` or `dry`.
+    pub process: Process,
+    /// Tool effect radius (mm).
+    pub tool_radius_mm: f64,
+    /// Overlap (mm).
+    pub overlap_mm: f64,
+    /// Stroke spacing 2r − overlap (mm).
+    pub stroke_spacing_mm: f64,
+    /// Stand-off (mm).
+    pub standoff_mm: f64,
+    /// TCP speed (mm/s).
+    pub speed_mm_s: f64,
+    /// Segmentation angle tolerance (deg).
+    pub angle_tolerance_deg: f64,
+    /// Linear deviation (mm).
+    pub linear_deviation_mm: f64,
+    /// Arc deviation (mm).
+    pub arc_deviation_mm: f64,
+    /// Circular arcs allowed.
+    pub use_arcs: bool,
+    /// Transition strategy.
+    pub transition: rosi_cell::TransitionStrategy,
+}
+
+/// One stage of the run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StageRecord {
+    /// The stage.
+    pub stage: Stage,
+    /// What it does.
+    pub title: String,
+    /// How it ended.
+    #[serde(flatten)]
+    pub status: StageStatus,
+    /// Wall-clock seconds (`null` in reproducible runs and for missing stages).
+    pub seconds: Option<f64>,
+}
+
+/// The workpiece, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WorkpieceFigures {
+    /// `builtin`, `mesh` or `cad`.
+    pub kind: String,
+    /// Shape name or file path.
+    pub source: String,
+    /// Figures of the mesh as loaded (file frame).
+    pub input: MeshFigures,
+    /// Figures of the mesh as planned (work-object frame).
+    pub prepared: MeshFigures,
+    /// What repair did (absent when switched off).
+    pub repair: Option<RepairReport>,
+    /// The CAD import report, for CAD files.
+    pub cad: Option<serde_json::Value>,
+}
+
+/// The work object shared by both tasks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WorkObject {
+    /// RAPID name.
+    pub name: String,
+    /// The user frame (workpiece frame) in the world.
+    pub uframe: PoseMm,
+}
+
+/// Everything `report.json` holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// Schema version of this file.
+    pub schema: u32,
+    /// The program that wrote it.
+    pub generator: String,
+    /// Project (program) name.
+    pub project: String,
+    /// The robots.
+    pub robots: Vec<RobotFigures>,
+    /// Process parameters per task.
+    pub tasks: Vec<TaskFigures>,
+    /// The work object.
+    pub work_object: WorkObject,
+    /// The workpiece.
+    pub workpiece: WorkpieceFigures,
+    /// Every stage, in order, with its status and time.
+    pub stages: Vec<StageRecord>,
+    /// Stages that are not implemented in this build (nothing was produced for them).
+    pub missing_stages: Vec<String>,
+    /// Partial problems.
+    pub warnings: Vec<Warning>,
+}
+
+impl Report {
+    /// The report of a run (stages and warnings are filled in by the pipeline).
+    #[must_use]
+    pub fn new(
+        project: &Project,
+        loaded: &LoadedWorkpiece,
+        wobj: &Pose,
+        input: &MeshStats,
+        prepared: &MeshStats,
+        repair: Option<RepairReport>,
+    ) -> Self {
+        let mm = |v: f64| round(v * 1e3, 6);
+        Self {
+            schema: REPORT_SCHEMA,
+            generator: format!("rosi3d {}", env!("CARGO_PKG_VERSION")),
+            project: project.name.clone(),
+            robots: project
+                .robots
+                .iter()
+                .map(|r| RobotFigures {
+                    task: r.task.clone(),
+                    model: r.model.as_str().to_owned(),
+                    role: project
+                        .task_settings(&r.task)
+                        .map_or("none", |t| t.process.as_str())
+                        .to_owned(),
+                    base_world: PoseMm::from_pose(&r.base),
+                    tool: ToolFigures {
+                        name: r.tool.name.clone(),
+                        tcp: PoseMm::from_pose(&r.tool.tcp),
+                        mass_kg: r.tool.mass_kg,
+                        signal: r.tool.signal.clone(),
+                    },
+                })
+                .collect(),
+            tasks: project
+                .tasks
+                .iter()
+                .map(|t| TaskFigures {
+                    task: t.task.clone(),
+                    enabled: t.enabled,
+                    process: t.process,
+                    tool_radius_mm: mm(t.tool_radius),
+                    overlap_mm: mm(t.overlap),
+                    stroke_spacing_mm: mm(t.stroke_spacing()),
+                    standoff_mm: mm(t.standoff),
+                    speed_mm_s: mm(t.speed),
+                    angle_tolerance_deg: round(t.angle_tolerance.to_degrees(), 6),
+                    linear_deviation_mm: mm(t.linear_deviation),
+                    arc_deviation_mm: mm(t.arc_deviation),
+                    use_arcs: t.use_arcs,
+                    transition: t.transition,
+                })
+                .collect(),
+            work_object: WorkObject {
+                name: "wobjPart".into(),
+                uframe: PoseMm::from_pose(wobj),
+            },
+            workpiece: WorkpieceFigures {
+                kind: loaded.kind.to_owned(),
+                source: loaded.description.clone(),
+                input: MeshFigures::from_stats(input),
+                prepared: MeshFigures::from_stats(prepared),
+                repair,
+                cad: loaded
+                    .cad_report
+                    .as_ref()
+                    .and_then(|r| serde_json::to_value(r).ok()),
+            },
+            stages: Vec::new(),
+            missing_stages: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    /// `report.json` text (pretty, deterministic, newline at the end).
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        let mut r = self.clone();
+        r.missing_stages = self
+            .stages
+            .iter()
+            .filter(|s| s.status == StageStatus::Missing)
+            .map(|s| s.stage.name().to_owned())
+            .collect();
+        let mut s =
+            serde_json::to_string_pretty(&r).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        s.push('\n');
+        s
+    }
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// `report.html`: the report for people, with pictures of the workpiece and the cell.
+#[must_use]
+pub fn html(rep: &Report, world: &TriMesh, project: Option<&Project>) -> String {
+    let mut h = String::new();
+    h.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n");
+    h.push_str(&format!(
+        "<title>RoSi3D report: {}</title>\n",
+        esc(&rep.project)
+    ));
+    h.push_str("<style>body{font-family:sans-serif;margin:2em;max-width:1100px}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #bbb;padding:3px 8px;text-align:left}th{background:#eee}.missing{color:#a60}.done{color:#070}.skipped{color:#666}figure{display:inline-block;margin:0 1em 1em 0}figcaption{font-size:90%;color:#444}</style>\n");
+    h.push_str("</head><body>\n");
+    h.push_str(&format!(
+        "<h1>RoSi3D report: {}</h1>\n<p>{} — workpiece <code>{}</code> ({})</p>\n",
+        esc(&rep.project),
+        esc(&rep.generator),
+        esc(&rep.workpiece.source),
+        esc(&rep.workpiece.kind)
+    ));
+
+    let missing: Vec<&str> = rep
+        .stages
+        .iter()
+        .filter(|s| s.status == StageStatus::Missing)
+        .map(|s| s.stage.name())
+        .collect();
+    if !missing.is_empty() {
+        h.push_str(&format!(
+            "<p class=\"missing\"><b>Not planned by this build:</b> {}. No robot program was produced for these stages.</p>\n",
+            esc(&missing.join(", "))
+        ));
+    }
+
+    h.push_str("<h2>Pictures</h2>\n");
+    h.push_str(&crate::figures::report_figures(world, rep, project));
+
+    h.push_str("<h2>Stages</h2>\n<table><tr><th>stage</th><th>what</th><th>status</th><th>time (s)</th></tr>\n");
+    for s in &rep.stages {
+        let (class, text) = match &s.status {
+            StageStatus::Done => ("done", "done".to_owned()),
+            StageStatus::Skipped { reason } => ("skipped", format!("skipped: {reason}")),
+            StageStatus::Missing => ("missing", "missing (not in this build)".to_owned()),
+        };
+        let t = s
+            .seconds
+            .map_or_else(|| "–".to_owned(), |v| format!("{v:.3}"));
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td><td class=\"{class}\">{}</td><td>{t}</td></tr>\n",
+            s.stage.name(),
+            esc(&s.title),
+            esc(&text)
+        ));
+    }
+    h.push_str("</table>\n");
+
+    h.push_str("<h2>Cell</h2>\n<table><tr><th>task</th><th>robot</th><th>role</th><th>base in world (mm)</th><th>base quaternion</th><th>tool</th><th>TCP (mm)</th><th>mass (kg)</th><th>signal</th></tr>\n");
+    for r in &rep.robots {
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            esc(&r.task), esc(&r.model), esc(&r.role), fmt3(&r.base_world.pos_mm), fmt4(&r.base_world.quat),
+            esc(&r.tool.name), fmt3(&r.tool.tcp.pos_mm), r.tool.mass_kg, esc(&r.tool.signal)
+        ));
+    }
+    h.push_str("</table>\n");
+    h.push_str(&format!(
+        "<p>Work object <code>{}</code>: user frame at {} mm, quaternion {}.</p>\n",
+        esc(&rep.work_object.name),
+        fmt3(&rep.work_object.uframe.pos_mm),
+        fmt4(&rep.work_object.uframe.quat)
+    ));
+
+    h.push_str("<h2>Process parameters</h2>\n<table><tr><th>task</th><th>process</th><th>tool radius</th><th>overlap</th><th>spacing</th><th>stand-off</th><th>speed</th><th>angle tol.</th><th>lin. dev.</th><th>arc dev.</th><th>arcs</th><th>transitions</th></tr>\n");
+    for t in &rep.tasks {
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td><td>{} mm</td><td>{} mm</td><td>{} mm</td><td>{} mm</td><td>{} mm/s</td><td>{}°</td><td>{} mm</td><td>{} mm</td><td>{}</td><td>{:?}</td></tr>\n",
+            esc(&t.task), t.process.as_str(), t.tool_radius_mm, t.overlap_mm, t.stroke_spacing_mm, t.standoff_mm,
+            t.speed_mm_s, t.angle_tolerance_deg, t.linear_deviation_mm, t.arc_deviation_mm, t.use_arcs, t.transition
+        ));
+    }
+    h.push_str("</table>\n");
+
+    h.push_str("<h2>Workpiece mesh</h2>\n<table><tr><th>figure</th><th>as loaded</th><th>as planned</th></tr>\n");
+    let (a, b) = (&rep.workpiece.input, &rep.workpiece.prepared);
+    let rows: Vec<(&str, String, String)> = vec![
+        (
+            "triangles",
+            a.triangles.to_string(),
+            b.triangles.to_string(),
+        ),
+        ("vertices", a.vertices.to_string(), b.vertices.to_string()),
+        (
+            "area (mm²)",
+            format!("{:.1}", a.area_mm2),
+            format!("{:.1}", b.area_mm2),
+        ),
+        (
+            "signed volume (mm³)",
+            format!("{:.1}", a.signed_volume_mm3),
+            format!("{:.1}", b.signed_volume_mm3),
+        ),
+        ("size (mm)", fmt3(&a.size_mm), fmt3(&b.size_mm)),
+        (
+            "components",
+            a.components.to_string(),
+            b.components.to_string(),
+        ),
+        (
+            "boundary loops",
+            a.boundary_loops.to_string(),
+            b.boundary_loops.to_string(),
+        ),
+        (
+            "non-manifold edges",
+            a.non_manifold_edges.to_string(),
+            b.non_manifold_edges.to_string(),
+        ),
+        ("closed", a.closed.to_string(), b.closed.to_string()),
+        (
+            "feature edges",
+            a.feature_edges.to_string(),
+            b.feature_edges.to_string(),
+        ),
+        (
+            "valence mean / max / variance",
+            format!(
+                "{:.3} / {} / {:.3}",
+                a.valence.mean, a.valence.max, a.valence.variance
+            ),
+            format!(
+                "{:.3} / {} / {:.3}",
+                b.valence.mean, b.valence.max, b.valence.variance
+            ),
+        ),
+        (
+            "r/R min / p5 / median",
+            format!(
+                "{:.3} / {:.3} / {:.3}",
+                a.radius_ratio.min, a.radius_ratio.p5, a.radius_ratio.median
+            ),
+            format!(
+                "{:.3} / {:.3} / {:.3}",
+                b.radius_ratio.min, b.radius_ratio.p5, b.radius_ratio.median
+            ),
+        ),
+        (
+            "edge length min / mean / max (mm)",
+            format!(
+                "{:.2} / {:.2} / {:.2}",
+                a.edge_length_mm.min, a.edge_length_mm.mean, a.edge_length_mm.max
+            ),
+            format!(
+                "{:.2} / {:.2} / {:.2}",
+                b.edge_length_mm.min, b.edge_length_mm.mean, b.edge_length_mm.max
+            ),
+        ),
+    ];
+    for (k, x, y) in rows {
+        h.push_str(&format!(
+            "<tr><td>{k}</td><td>{}</td><td>{}</td></tr>\n",
+            esc(&x),
+            esc(&y)
+        ));
+    }
+    h.push_str("</table>\n");
+
+    h.push_str("<h2>Warnings</h2>\n");
+    if rep.warnings.is_empty() {
+        h.push_str("<p>None.</p>\n");
+    } else {
+        h.push_str("<ul>\n");
+        for w in &rep.warnings {
+            h.push_str(&format!(
+                "<li><b>{}</b> [{}]: {}</li>\n",
+                esc(&w.stage),
+                esc(&w.code),
+                esc(&w.message)
+            ));
+        }
+        h.push_str("</ul>\n");
+    }
+    h.push_str("</body></html>\n");
+    h
+}
+
+fn fmt3(v: &[f64; 3]) -> String {
+    format!("({:.1}, {:.1}, {:.1})", v[0], v[1], v[2])
+}
+
+fn fmt4(v: &[f64; 4]) -> String {
+    format!("[{:.6}, {:.6}, {:.6}, {:.6}]", v[0], v[1], v[2], v[3])
+}
