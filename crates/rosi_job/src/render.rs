@@ -4,7 +4,8 @@
 //! shading with a light from the upper left of the viewer, back-face culling for closed meshes,
 //! per-face colours (uniform, by CAD face, by patch, explicit, or a scalar field per face or per
 //! vertex through a colour map with a colour-bar legend), 3-D polylines overlaid with correct
-//! occlusion, feature and boundary edges outlined, and a title.
+//! occlusion, feature and boundary edges outlined, optionally every edge (wireframe), and a
+//! title.
 //!
 //! Entry points:
 //! - [`mesh_svg`] — an SVG document. Small meshes become vector polygons sorted by depth
@@ -161,6 +162,8 @@ pub struct RenderOptions {
     pub vector_face_limit: usize,
     /// Draw the mesh's feature edges and boundary edges as thin dark lines (default true).
     pub outline_edges: bool,
+    /// Draw every triangle edge as a thin line, to show the mesh itself (default false).
+    pub wireframe: bool,
     /// The background colour (default white).
     pub background: Rgb,
     /// Raster supersampling factor per axis for anti-aliasing (default 2; clamped to 1–4).
@@ -180,6 +183,7 @@ impl Default for RenderOptions {
             output: Output::Auto,
             vector_face_limit: 4000,
             outline_edges: true,
+            wireframe: false,
             background: [255, 255, 255],
             supersample: 2,
         }
@@ -223,6 +227,7 @@ impl RgbImage {
 
 const BASE_COLOUR: Rgb = [176, 190, 208];
 const EDGE_COLOUR: Rgb = [40, 44, 52];
+const WIRE_COLOUR: Rgb = [70, 76, 88];
 /// The share of a face's colour it keeps facing away from the light.
 const AMBIENT: f64 = 0.35;
 const NO_VALUE: Rgb = [150, 150, 150];
@@ -557,6 +562,26 @@ fn build_scene(mesh: &TriMesh, opts: &RenderOptions) -> Scene {
                 b: *pb,
                 colour: EDGE_COLOUR,
                 width_px: 1.1,
+            });
+        }
+    }
+    if opts.wireframe {
+        let mut edges: Vec<(u32, u32)> = mesh
+            .faces()
+            .iter()
+            .flat_map(|f| {
+                (0..3).map(move |i| (f[i].0.min(f[(i + 1) % 3].0), f[i].0.max(f[(i + 1) % 3].0)))
+            })
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        for (a, b) in edges {
+            let (pa, pb) = (proj[a as usize], proj[b as usize]);
+            segments.push(Segment {
+                a: pa,
+                b: pb,
+                colour: WIRE_COLOUR,
+                width_px: 0.6,
             });
         }
     }
@@ -1224,5 +1249,27 @@ mod tests {
                 assert!(share > 0.01 && share < 0.95, "{kind} {view:?}: {share}");
             }
         }
+    }
+
+    #[test]
+    fn wireframe_draws_the_edges() {
+        let mesh = cube(300);
+        let dark = |img: &RgbImage| img.pixels.chunks(3).filter(|p| p[0] < 120).count();
+        let opts = RenderOptions {
+            view: View::Top,
+            colouring: Colouring::Uniform([230, 230, 230]),
+            outline_edges: false,
+            ..Default::default()
+        };
+        let plain = render_rgb(&mesh, &opts);
+        let wired = render_rgb(
+            &mesh,
+            &RenderOptions {
+                wireframe: true,
+                ..opts
+            },
+        );
+        assert_eq!(dark(&plain), 0);
+        assert!(dark(&wired) > 1000, "{}", dark(&wired));
     }
 }
