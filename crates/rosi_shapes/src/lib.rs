@@ -127,8 +127,8 @@ impl FromStr for ShapeKind {
 #[serde(default, deny_unknown_fields)]
 pub struct ShapeOptions {
     /// The wanted number of triangles (default 20 000). The result is within ±25 % of it from
-    /// 500 to 2 000 000 triangles (usually within a few %); smaller targets give the coarsest
-    /// mesh of the shape (tens of triangles), larger ones are clamped to
+    /// 500 to 2 000 000 triangles (in practice within 9 %); smaller targets give the coarsest
+    /// mesh of the shape (12 to about 500 triangles), larger ones are clamped to
     /// [`MAX_TARGET_TRIANGLES`].
     pub target_triangles: usize,
 }

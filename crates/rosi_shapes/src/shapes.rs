@@ -123,9 +123,9 @@ pub(crate) fn bowl(target: usize) -> TriMesh {
     revolved(&profile, target)
 }
 
-/// `n × n` quads per face; CAD faces `2·axis + (1 on the + side)`: 0 −x, 1 +x, 2 −y, 3 +y,
-/// 4 bottom, 5 top.
-pub(crate) fn cube(target: usize) -> TriMesh {
+/// Subdivisions per axis: the combination of `n` and `n + 1` whose triangle count
+/// `4 (nx ny + ny nz + nz nx)` is closest to `target`.
+fn cube_subdivisions(target: usize) -> [u32; 3] {
     #[expect(
         clippy::cast_precision_loss,
         reason = "triangle counts are far below 2⁵²"
@@ -136,19 +136,36 @@ pub(crate) fn cube(target: usize) -> TriMesh {
         clippy::cast_sign_loss,
         reason = "small, ≥ 0"
     )]
-    let n = ((t / 12.0).sqrt().round() as u32).max(1);
+    let n = ((t / 12.0).sqrt().floor() as u32).max(1);
+    let count = |d: [u32; 3]| 4 * (d[0] * d[1] + d[1] * d[2] + d[2] * d[0]) as usize;
+    // Candidates in increasing size; z gets the extra segment first, then y, then x.
+    [
+        [n, n, n],
+        [n, n, n + 1],
+        [n, n + 1, n + 1],
+        [n + 1, n + 1, n + 1],
+    ]
+    .into_iter()
+    .min_by_key(|&d| count(d).abs_diff(target))
+    .unwrap_or([n, n, n])
+}
+
+/// A structured grid per face (`nx × ny × nz` lattice); CAD faces `2·axis + (1 on the + side)`:
+/// 0 −x, 1 +x, 2 −y, 3 +y, 4 bottom, 5 top.
+pub(crate) fn cube(target: usize) -> TriMesh {
+    let n = cube_subdivisions(target);
     let e = dims::CUBE_EDGE;
-    let nf = f64::from(n);
-    let mut b = Builder::with_capacity(12 * (n as usize).pow(2));
+    let nf = n.map(f64::from);
+    let mut b = Builder::with_capacity(4 * (n[0] * n[1] + n[1] * n[2] + n[2] * n[0]) as usize);
     let mut ids: HashMap<[u32; 3], u32> = HashMap::new();
     let mut vid = |b: &mut Builder, l: [u32; 3]| -> u32 {
         *ids.entry(l).or_insert_with(|| {
-            let c = l.map(|i| f64::from(i) / nf);
+            let c = [0, 1, 2].map(|k| f64::from(l[k]) / nf[k]);
             b.vertex(Point3::new((c[0] - 0.5) * e, (c[1] - 0.5) * e, c[2] * e))
         })
     };
     for d in 0..3 {
-        for (side, fixed) in [(0u32, 0u32), (1, n)] {
+        for (side, fixed) in [(0u32, 0u32), (1, n[d])] {
             let cad = 2 * d as u32 + side;
             // e_u × e_v = e_d; swap on the − side so the normal points out.
             let (mut au, mut av) = ((d + 1) % 3, (d + 2) % 3);
@@ -162,21 +179,22 @@ pub(crate) fn cube(target: usize) -> TriMesh {
                 l[av] = v;
                 l
             };
-            for v in 0..n {
-                for u in 0..n {
+            let (nu, nv) = (n[au], n[av]);
+            for v in 0..nv {
+                for u in 0..nu {
                     let q = [lat(u, v), lat(u + 1, v), lat(u + 1, v + 1), lat(u, v + 1)]
                         .map(|l| vid(&mut b, l));
                     b.quad(q, (u + v) % 2 == 1, cad);
                     if v == 0 {
                         b.feature(q[0], q[1]);
                     }
-                    if v + 1 == n {
+                    if v + 1 == nv {
                         b.feature(q[3], q[2]);
                     }
                     if u == 0 {
                         b.feature(q[0], q[3]);
                     }
-                    if u + 1 == n {
+                    if u + 1 == nu {
                         b.feature(q[1], q[2]);
                     }
                 }
@@ -269,9 +287,20 @@ pub(crate) fn hood(target: usize) -> TriMesh {
 /// Side of the square blocks the plate is laid out in (a hole sits in the middle of a block).
 const PLATE_BLOCK: f64 = 0.100;
 
+/// `total` segments spread over `blocks` blocks as evenly as possible, at least `min` each.
+fn spread(total: u32, blocks: u32, min: u32) -> Vec<u32> {
+    let total = total.max(min * blocks);
+    (0..blocks)
+        .map(|b| total * (b + 1) / blocks - total * b / blocks)
+        .collect()
+}
+
 struct PlatePlan {
-    /// Segments per block side.
-    n: u32,
+    /// Segments along x of each block column, along y of each block row.
+    cols: Vec<u32>,
+    rows: Vec<u32>,
+    /// The block (column, row) of each hole.
+    hole_block: Vec<(usize, usize)>,
     /// Radial layers of each hole's O-grid.
     layers: Vec<u32>,
     /// Layers of the side walls.
@@ -279,28 +308,52 @@ struct PlatePlan {
 }
 
 impl PlatePlan {
-    fn blocks() -> (u32, u32) {
+    fn new(h: f64) -> Self {
         #[expect(
             clippy::cast_possible_truncation,
             clippy::cast_sign_loss,
             reason = "5 × 3"
         )]
-        let b = (
+        let (bx, by) = (
             (dims::PLATE_LENGTH / PLATE_BLOCK).round() as u32,
             (dims::PLATE_WIDTH / PLATE_BLOCK).round() as u32,
         );
-        b
-    }
-
-    fn new(n: u32) -> Self {
-        let nf = f64::from(n);
+        let segs = |len: f64| -> u32 {
+            #[expect(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                reason = "≥ 0"
+            )]
+            let n = (len / h).round().min(1e6) as u32;
+            n
+        };
+        let cols = spread(segs(dims::PLATE_LENGTH), bx, 2);
+        let rows = spread(segs(dims::PLATE_WIDTH), by, 2);
+        let (x0, y0) = (-dims::PLATE_LENGTH / 2.0, -dims::PLATE_WIDTH / 2.0);
+        let hole_block: Vec<(usize, usize)> = dims::PLATE_HOLES
+            .iter()
+            .map(|&(cx, cy, _)| {
+                #[expect(
+                    clippy::cast_possible_truncation,
+                    clippy::cast_sign_loss,
+                    reason = "≥ 0"
+                )]
+                let b = (
+                    ((cx - x0) / PLATE_BLOCK).floor() as usize,
+                    ((cy - y0) / PLATE_BLOCK).floor() as usize,
+                );
+                b
+            })
+            .collect();
         let layers = dims::PLATE_HOLES
             .iter()
-            .map(|&(_, _, d)| {
+            .zip(&hole_block)
+            .map(|(&(_, _, d), &(bi, bj))| {
                 let rh = d / 2.0;
+                let per = f64::from(2 * cols[bi] + 2 * rows[bj]);
                 // Mean distance from the block centre to its border: (4/π)·ln(1+√2)·B/2.
                 let dist = 1.122_18 * PLATE_BLOCK / 2.0 - rh;
-                let spacing = (TAU * rh / (4.0 * nf) + PLATE_BLOCK / nf) / 2.0;
+                let spacing = (TAU * rh / per + 4.0 * PLATE_BLOCK / per) / 2.0;
                 #[expect(
                     clippy::cast_possible_truncation,
                     clippy::cast_sign_loss,
@@ -315,43 +368,72 @@ impl PlatePlan {
             clippy::cast_sign_loss,
             reason = "≥ 0"
         )]
-        let wall = ((dims::PLATE_THICKNESS * nf / PLATE_BLOCK).round() as u32).max(1);
-        Self { n, layers, wall }
+        let wall = ((dims::PLATE_THICKNESS / h).round().min(1e6) as u32).max(1);
+        Self {
+            cols,
+            rows,
+            hole_block,
+            layers,
+            wall,
+        }
+    }
+
+    fn perimeter(&self, hole: usize) -> usize {
+        let (bi, bj) = self.hole_block[hole];
+        2 * (self.cols[bi] + self.rows[bj]) as usize
     }
 
     fn count(&self) -> usize {
-        let (bx, by) = Self::blocks();
-        let n = self.n as usize;
+        let mut face = 0;
+        for (bj, &r) in self.rows.iter().enumerate() {
+            for (bi, &c) in self.cols.iter().enumerate() {
+                if !self.hole_block.contains(&(bi, bj)) {
+                    face += 2 * c as usize * r as usize;
+                }
+            }
+        }
         let holes = self.layers.len();
-        let solid = (bx * by) as usize - holes;
-        let face = solid * 2 * n * n
-            + self
-                .layers
-                .iter()
-                .map(|&m| 8 * n * m as usize)
-                .sum::<usize>();
-        let walls = 2 * self.wall as usize * (2 * (bx + by) as usize * n + holes * 4 * n);
-        2 * face + walls
+        face += (0..holes)
+            .map(|h| 2 * self.perimeter(h) * self.layers[h] as usize)
+            .sum::<usize>();
+        let outline: u32 = 2 * (self.cols.iter().sum::<u32>() + self.rows.iter().sum::<u32>());
+        let rims: usize = (0..holes).map(|h| self.perimeter(h)).sum();
+        2 * face + 2 * self.wall as usize * (outline as usize + rims)
     }
 }
 
+/// Lattice coordinates of the block borders and their subdivisions along one axis.
+fn lattice_axis(start: f64, segs: &[u32]) -> (Vec<f64>, Vec<u32>) {
+    let mut xs = Vec::new();
+    let mut offsets = vec![0u32];
+    let mut b0 = start;
+    for &n in segs {
+        for t in 0..n {
+            xs.push(b0 + PLATE_BLOCK * f64::from(t) / f64::from(n));
+        }
+        b0 += PLATE_BLOCK;
+        offsets.push(offsets[offsets.len() - 1] + n);
+    }
+    xs.push(b0);
+    (xs, offsets)
+}
+
 /// A 2-D triangle mesh of the top face, lifted to the bottom (z = 0) and top (z = thickness)
-/// and joined by walls around the outline and each hole. CAD faces: 0 top, 1 bottom, 2 side at
-/// −y, 3 at +x, 4 at +y, 5 at −x, 6.. the hole walls in [`dims::PLATE_HOLES`] order.
+/// and joined by walls around the outline and each hole. The top face is a lattice of blocks
+/// (one per 100 mm square); a block with a hole is an O-grid between the hole's circle and the
+/// block border. CAD faces: 0 top, 1 bottom, 2 side at −y, 3 at +x, 4 at +y, 5 at −x, 6.. the
+/// hole walls in [`dims::PLATE_HOLES`] order.
 pub(crate) fn plate_holes(target: usize) -> TriMesh {
-    let mut n = 1;
-    while PlatePlan::new(n + 1).count() <= target && n < 4096 {
-        n += 1;
-    }
-    let (lo, hi) = (PlatePlan::new(n).count(), PlatePlan::new(n + 1).count());
-    if hi.abs_diff(target) < lo.abs_diff(target) {
-        n += 1;
-    }
-    let plan = PlatePlan::new(n);
-    let (bx, by) = PlatePlan::blocks();
-    let (nx, ny) = (bx * n, by * n);
-    let (x0, y0) = (-dims::PLATE_LENGTH / 2.0, -dims::PLATE_WIDTH / 2.0);
-    let step = PLATE_BLOCK / f64::from(n);
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "triangle counts are far below 2⁵²"
+    )]
+    let h0 = (4.0 * dims::PLATE_LENGTH * dims::PLATE_WIDTH / target.max(1) as f64).sqrt();
+    let h = choose_spacing(target, h0, |h| PlatePlan::new(h).count());
+    let plan = PlatePlan::new(h);
+    let (xs, ci0) = lattice_axis(-dims::PLATE_LENGTH / 2.0, &plan.cols);
+    let (ys, rj0) = lattice_axis(-dims::PLATE_WIDTH / 2.0, &plan.rows);
+    let (nx, ny) = (ci0[plan.cols.len()], rj0[plan.rows.len()]);
 
     // 2-D vertices: lattice points on demand, then the O-grid interiors.
     let mut xy: Vec<[f64; 2]> = Vec::new();
@@ -360,25 +442,10 @@ pub(crate) fn plate_holes(target: usize) -> TriMesh {
         let k = (j * (nx + 1) + i) as usize;
         *lattice[k].get_or_insert_with(|| {
             let id = u32::try_from(xy.len()).expect("plate exceeds u32 vertices (bug)");
-            xy.push([x0 + step * f64::from(i), y0 + step * f64::from(j)]);
+            xy.push([xs[i as usize], ys[j as usize]]);
             id
         })
     };
-    let hole_block: Vec<(u32, u32)> = dims::PLATE_HOLES
-        .iter()
-        .map(|&(cx, cy, _)| {
-            #[expect(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                reason = "≥ 0"
-            )]
-            let b = (
-                ((cx - x0) / PLATE_BLOCK).floor() as u32,
-                ((cy - y0) / PLATE_BLOCK).floor() as u32,
-            );
-            b
-        })
-        .collect();
     let mut tris: Vec<[u32; 3]> = Vec::with_capacity(plan.count());
     let quad = |tris: &mut Vec<[u32; 3]>, xy: &[[f64; 2]], v: [u32; 4], alt: Split| {
         let [a, b, c, d] = v;
@@ -400,13 +467,13 @@ pub(crate) fn plate_holes(target: usize) -> TriMesh {
             tris.push([a, c, d]);
         }
     };
-    for bj in 0..by {
-        for bi in 0..bx {
-            if hole_block.contains(&(bi, bj)) {
+    for bj in 0..plan.rows.len() {
+        for bi in 0..plan.cols.len() {
+            if plan.hole_block.contains(&(bi, bj)) {
                 continue;
             }
-            for j in bj * n..(bj + 1) * n {
-                for i in bi * n..(bi + 1) * n {
+            for j in rj0[bj]..rj0[bj + 1] {
+                for i in ci0[bi]..ci0[bi + 1] {
                     let v = [
                         lat(&mut xy, i, j),
                         lat(&mut xy, i + 1, j),
@@ -421,30 +488,28 @@ pub(crate) fn plate_holes(target: usize) -> TriMesh {
     // Hole rims (2-D ids, counter-clockwise) for the walls.
     let mut rims: Vec<Vec<u32>> = Vec::new();
     for (h, &(cx, cy, d)) in dims::PLATE_HOLES.iter().enumerate() {
-        let (bi, bj) = hole_block[h];
-        let (i0, j0) = (bi * n, bj * n);
+        let (bi, bj) = plan.hole_block[h];
+        let (i0, i1, j0, j1) = (ci0[bi], ci0[bi + 1], rj0[bj], rj0[bj + 1]);
+        let (c, r) = (plan.cols[bi], plan.rows[bj]);
         let m = plan.layers[h];
-        let k4 = 4 * n;
-        let square: Vec<u32> = (0..k4)
-            .map(|k| {
-                let (side, t) = (k / n, k % n);
-                let (i, j) = match side {
-                    0 => (i0 + t, j0),
-                    1 => (i0 + n, j0 + t),
-                    2 => (i0 + n - t, j0 + n),
-                    _ => (i0, j0 + n - t),
-                };
-                lat(&mut xy, i, j)
-            })
-            .collect();
+        // The block border counter-clockwise from its lower-left corner, each point with the
+        // angle of its circle partner (each side spans a quarter turn, evenly divided).
+        let mut border: Vec<(u32, f64)> = Vec::with_capacity(plan.perimeter(h));
+        let quarter = |side: f64, t: u32, n: u32| {
+            -0.75 * PI + FRAC_PI_2 * (side + f64::from(t) / f64::from(n))
+        };
+        border.extend((0..c).map(|t| (lat(&mut xy, i0 + t, j0), quarter(0.0, t, c))));
+        border.extend((0..r).map(|t| (lat(&mut xy, i1, j0 + t), quarter(1.0, t, r))));
+        border.extend((0..c).map(|t| (lat(&mut xy, i1 - t, j1), quarter(2.0, t, c))));
+        border.extend((0..r).map(|t| (lat(&mut xy, i0, j1 - t), quarter(3.0, t, r))));
         let mut rings: Vec<Vec<u32>> = Vec::with_capacity(m as usize + 1);
         for l in 0..m {
             let s = f64::from(l) / f64::from(m);
-            let ring = (0..k4)
-                .map(|k| {
-                    let th = -0.75 * PI + TAU * f64::from(k) / f64::from(k4);
+            let ring = border
+                .iter()
+                .map(|&(q, th)| {
                     let c = [cx + d / 2.0 * th.cos(), cy + d / 2.0 * th.sin()];
-                    let q = xy[square[k as usize] as usize];
+                    let q = xy[q as usize];
                     let id = u32::try_from(xy.len()).expect("plate exceeds u32 vertices (bug)");
                     xy.push([c[0] + s * (q[0] - c[0]), c[1] + s * (q[1] - c[1])]);
                     id
@@ -452,10 +517,11 @@ pub(crate) fn plate_holes(target: usize) -> TriMesh {
                 .collect();
             rings.push(ring);
         }
-        rings.push(square);
+        rings.push(border.iter().map(|b| b.0).collect());
+        let k4 = border.len();
         for l in 0..m as usize {
-            for k in 0..k4 as usize {
-                let k1 = (k + 1) % k4 as usize;
+            for k in 0..k4 {
+                let k1 = (k + 1) % k4;
                 let (r0, r1) = (&rings[l], &rings[l + 1]);
                 // Radially outward × tangentially counter-clockwise = +z.
                 quad(&mut tris, &xy, [r0[k], r1[k], r1[k1], r0[k1]], Split::Best);

@@ -51,8 +51,9 @@ fn triangle_counts_are_within_a_quarter_of_the_target() {
         for t in [500, 800, 1_500, 3_000, 10_000, 33_333, 100_000, 400_000] {
             let n = shape(kind, t).face_count();
             let ratio = n as f64 / t as f64;
+            // Promised: ±25 %; measured at worst 9 % (the demonstrator near 1000).
             assert!(
-                (0.75..=1.25).contains(&ratio),
+                (0.88..=1.12).contains(&ratio),
                 "{kind}: {n} triangles for target {t}"
             );
         }
@@ -72,10 +73,15 @@ fn tiny_targets_give_the_coarsest_mesh() {
     for kind in ShapeKind::ALL {
         for t in [0, 1, 10] {
             let m = shape(kind, t);
+            let coarse = shape(kind, 500).face_count();
             assert!(
-                m.face_count() > 0 && m.face_count() < 200,
-                "{kind} at {t}: {}",
+                m.face_count() > 0 && m.face_count() <= coarse,
+                "{kind} at {t}: {} (at 500: {coarse})",
                 m.face_count()
+            );
+            assert!(
+                !kind.is_closed() || m.signed_volume() > 0.0,
+                "{kind} at {t}"
             );
         }
     }
