@@ -1,6 +1,13 @@
-//! The built-in default cell (the original's real cell, see the seed report §8.2): an IRB 4400/60
+//! The built-in default cell, after the original's real cell (seed report §8.2): an IRB 4400/60
 //! with a spray gun (task T_ROB1, sprays first) and an IRB 2400/16 with a hot-air gun (T_ROB2,
-//! dries afterwards), facing each other across a table that holds the demonstrator.
+//! dries afterwards), on either side of a table that holds the demonstrator, the second base
+//! turned 45° against the first.
+//!
+//! The original's bases stood about 2.77 m apart; with the part between them neither robot can
+//! then reach the far side of a Ø 400 mm part at stand-off (their real test painted one eighth of
+//! it). Here the bases are 2.30 m apart (4400 at 1.40 m, 2400 at 0.90 m from the table centre,
+//! table top at 800 mm), which lets both robots reach the whole top and sides of the
+//! demonstrator with their tools at stand-off — checked by `rosi_cell::reach` in the tests.
 
 use rosi_core::math::{Point3, Pose, Translation3, UnitQuaternion};
 use rosi_robot::RobotModelId;
@@ -21,17 +28,19 @@ fn tilted_tcp(tip: Point3, tilt: f64) -> Pose {
     )
 }
 
-/// An automatic spray gun (about a Walther Pilot WA 600 on a 45° bracket): the nozzle 100 mm
-/// forward and 220 mm out from the flange, spraying 45° off the flange normal.
+/// An automatic spray gun (about a Walther Pilot WA 600) on a right-angle bracket: the nozzle
+/// 120 mm out from the flange and 120 mm to its side, spraying along the flange x axis, at right
+/// angles to the flange normal — the usual mounting of paint guns, and the one that lets the
+/// default cell reach the near and far sides of the part.
 #[must_use]
 pub fn default_spray_gun() -> Tool {
-    let tilt = std::f64::consts::FRAC_PI_4;
-    let tip = Point3::new(0.100, 0.0, 0.220);
+    let tilt = std::f64::consts::FRAC_PI_2;
+    let tip = Point3::new(0.120, 0.0, 0.120);
     Tool {
         name: "tSprayGun".into(),
         tcp: tilted_tcp(tip, tilt),
         mass_kg: 1.5,
-        cog: Point3::new(0.03, 0.0, 0.10),
+        cog: Point3::new(0.04, 0.0, 0.10),
         signal: "doSpray".into(),
         geometry: vec![
             Solid::Cylinder {
@@ -48,17 +57,17 @@ pub fn default_spray_gun() -> Tool {
     }
 }
 
-/// A hot-air gun (about a Steinel HL 1502 S on a 45° bracket): the nozzle 150 mm forward and
-/// 230 mm out from the flange, blowing 45° off the flange normal.
+/// A hot-air gun (about a Steinel HL 1502 S) on a right-angle bracket: the nozzle 120 mm out
+/// from the flange and 160 mm to its side, blowing along the flange x axis.
 #[must_use]
 pub fn default_dryer() -> Tool {
-    let tilt = std::f64::consts::FRAC_PI_4;
-    let tip = Point3::new(0.150, 0.0, 0.230);
+    let tilt = std::f64::consts::FRAC_PI_2;
+    let tip = Point3::new(0.160, 0.0, 0.120);
     Tool {
         name: "tHotAirGun".into(),
         tcp: tilted_tcp(tip, tilt),
         mass_kg: 1.0,
-        cog: Point3::new(0.05, 0.0, 0.12),
+        cog: Point3::new(0.04, 0.0, 0.11),
         signal: "doHeat".into(),
         geometry: vec![
             Solid::Cylinder {
@@ -88,25 +97,25 @@ impl Default for Project {
                 RobotSetup {
                     task: "T_ROB1".into(),
                     model: RobotModelId::IRB4400_60,
-                    base: pose_xyz_yaw(-1.30, 0.0, 0.0, 0.0),
+                    base: pose_xyz_yaw(-1.40, 0.0, 0.0, 0.0),
                     tool: default_spray_gun(),
                 },
                 RobotSetup {
                     task: "T_ROB2".into(),
                     model: RobotModelId::IRB2400_16,
                     // Across the table, its base turned 45° away from facing the first robot.
-                    base: pose_xyz_yaw(1.05, 0.0, 0.0, deg(-135.0)),
+                    base: pose_xyz_yaw(0.90, 0.0, 0.0, deg(-135.0)),
                     tool: default_dryer(),
                 },
             ],
             holder: Holder {
                 name: "Table".into(),
                 pose: Pose::from_parts(
-                    Translation3::new(0.0, 0.0, 0.55),
+                    Translation3::new(0.0, 0.0, 0.80),
                     UnitQuaternion::identity(),
                 ),
                 top_size: [0.30, 0.30],
-                height: 0.55,
+                height: 0.80,
             },
             workpiece: Workpiece {
                 source: WorkpieceSource::Builtin {
@@ -161,10 +170,11 @@ mod tests {
     }
 
     #[test]
-    fn tool_z_is_tilted_45_degrees() {
-        let t = default_spray_gun();
-        let z = t.tcp.rotation * Vector3::z();
-        assert!((z.x - 0.5f64.sqrt()).abs() < 1e-12 && (z.z - 0.5f64.sqrt()).abs() < 1e-12);
+    fn tool_z_is_the_flange_x_axis() {
+        for t in [default_spray_gun(), default_dryer()] {
+            let z = t.tcp.rotation * Vector3::z();
+            assert!((z - Vector3::x()).norm() < 1e-12, "{z:?}");
+        }
     }
 
     #[test]

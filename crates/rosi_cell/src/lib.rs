@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 mod defaults;
+pub mod reach;
 
 pub use defaults::{default_dryer, default_spray_gun, DEFAULT_PROJECT_NAME};
 

@@ -28,6 +28,8 @@ pub enum Stage {
     Remesh,
     /// Place the workpiece on the holder (the work object).
     Place,
+    /// Kinematic reach of the paintable surface per robot (no collisions).
+    Reach,
     /// Segmentation into patches.
     Segment,
     /// Raster paths per patch and task.
@@ -48,11 +50,12 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage in pipeline order.
-    pub const ALL: [Stage; 12] = [
+    pub const ALL: [Stage; 13] = [
         Stage::Load,
         Stage::Repair,
         Stage::Remesh,
         Stage::Place,
+        Stage::Reach,
         Stage::Segment,
         Stage::Cover,
         Stage::Order,
@@ -71,6 +74,7 @@ impl Stage {
             Stage::Repair => "repair",
             Stage::Remesh => "remesh",
             Stage::Place => "place",
+            Stage::Reach => "reach",
             Stage::Segment => "segment",
             Stage::Cover => "cover",
             Stage::Order => "order",
@@ -90,6 +94,7 @@ impl Stage {
             Stage::Repair => "repair mesh",
             Stage::Remesh => "remesh (isotropic)",
             Stage::Place => "place on holder",
+            Stage::Reach => "reach check (kinematics)",
             Stage::Segment => "segment into patches",
             Stage::Cover => "coverage paths",
             Stage::Order => "patch order and transitions",
@@ -390,6 +395,28 @@ pub fn plan(
         Ok((place_workpiece(&mesh, project), StageStatus::Done))
     })?;
 
+    let mut world = mesh.clone();
+    world.transform(|p| wobj * p, |n| wobj.rotation * n);
+    let reach = timer.run(Stage::Reach, || {
+        let opts = rosi_cell::reach::ReachOptions::default();
+        let r = rosi_cell::reach::reach_check(project, &world, &opts);
+        for rr in r.iter().filter(|rr| rr.reachable < rr.samples) {
+            warnings.push(
+                "reach",
+                "unreachable_surface",
+                format!(
+                    "{}: {:.1} % of the paintable surface is out of reach at stand-off \
+                     ({} of {} sample points)",
+                    rr.task,
+                    100.0 * (1.0 - rr.area_fraction),
+                    rr.samples - rr.reachable,
+                    rr.samples
+                ),
+            );
+        }
+        Ok((r, StageStatus::Done))
+    })?;
+
     for stage in [
         Stage::Segment,
         Stage::Cover,
@@ -403,8 +430,6 @@ pub fn plan(
     }
 
     // The output folder. The report covers every stage before writing it.
-    let mut world = mesh.clone();
-    world.transform(|p| wobj * p, |n| wobj.rotation * n);
     let mut rep = Report::new(
         project,
         &loaded,
@@ -413,6 +438,7 @@ pub fn plan(
         &prepared_stats,
         repair_report,
     );
+    rep.reach = reach.iter().map(report::ReachFigures::from_reach).collect();
     rep.stages.clone_from(&timer.stages);
     rep.warnings = warnings.items().to_vec();
     timer.progress.stage_started(Stage::Write);

@@ -244,6 +244,45 @@ pub struct TaskFigures {
     pub transition: rosi_cell::TransitionStrategy,
 }
 
+/// Reach of one robot, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReachFigures {
+    /// The task.
+    pub task: String,
+    /// Sample points (face centroids of the paintable surface).
+    pub samples: usize,
+    /// Reachable sample points.
+    pub reachable: usize,
+    /// Reachable share of the paintable area (%).
+    pub reachable_area_percent: f64,
+    /// Up to ten unreachable points (world, mm).
+    pub unreachable_examples_mm: Vec<[f64; 3]>,
+}
+
+impl ReachFigures {
+    /// The report form of `r`.
+    #[must_use]
+    pub fn from_reach(r: &rosi_cell::reach::RobotReach) -> Self {
+        Self {
+            task: r.task.clone(),
+            samples: r.samples,
+            reachable: r.reachable,
+            reachable_area_percent: round(100.0 * r.area_fraction, 3),
+            unreachable_examples_mm: r
+                .unreachable_examples
+                .iter()
+                .map(|p| {
+                    [
+                        round(p.x * 1e3, 3),
+                        round(p.y * 1e3, 3),
+                        round(p.z * 1e3, 3),
+                    ]
+                })
+                .collect(),
+        }
+    }
+}
+
 /// One stage of the run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StageRecord {
@@ -301,6 +340,9 @@ pub struct Report {
     pub work_object: WorkObject,
     /// The workpiece.
     pub workpiece: WorkpieceFigures,
+    /// Kinematic reach of the paintable surface per robot (stand-off, tool axis along the
+    /// inverted normal, any rotation about it; joint limits, no collisions).
+    pub reach: Vec<ReachFigures>,
     /// Every stage, in order, with its status and time.
     pub stages: Vec<StageRecord>,
     /// Stages that are not implemented in this build (nothing was produced for them).
@@ -378,6 +420,7 @@ impl Report {
                     .as_ref()
                     .and_then(|r| serde_json::to_value(r).ok()),
             },
+            reach: Vec::new(),
             stages: Vec::new(),
             missing_stages: Vec::new(),
             warnings: Vec::new(),
@@ -468,6 +511,17 @@ pub fn html(rep: &Report, world: &TriMesh, project: Option<&Project>) -> String 
             "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             esc(&r.task), esc(&r.model), esc(&r.role), fmt3(&r.base_world.pos_mm), fmt4(&r.base_world.quat),
             esc(&r.tool.name), fmt3(&r.tool.tcp.pos_mm), r.tool.mass_kg, esc(&r.tool.signal)
+        ));
+    }
+    h.push_str("</table>\n");
+    h.push_str("<p>Kinematic reach of the paintable surface at stand-off (joint limits only; collisions are the motion stage's job):</p>\n<table><tr><th>task</th><th>reachable samples</th><th>reachable area</th></tr>\n");
+    for r in &rep.reach {
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{} / {}</td><td>{:.1} %</td></tr>\n",
+            esc(&r.task),
+            r.reachable,
+            r.samples,
+            r.reachable_area_percent
         ));
     }
     h.push_str("</table>\n");

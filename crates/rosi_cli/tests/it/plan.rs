@@ -1,0 +1,139 @@
+//! `rosi3d demo`, `plan`, `new`, `shape`, `mesh-stats`: the real binary in a temporary folder.
+
+use crate::util::TestDir;
+
+const OUT_FILES: [&str; 4] = ["project.toml", "report.json", "report.html", "workpiece.stl"];
+
+#[test]
+fn demo_writes_the_output_folder_and_reports_missing_stages() {
+    let t = TestDir::new();
+    let r = t.run(&["demo", "--out", "d", "--reproducible"]).expect_code(0);
+    assert!(r.stdout.contains("results in d"), "{}", r.stdout);
+    assert!(r.stderr.contains("MISSING"), "{}", r.stderr);
+    for f in OUT_FILES {
+        assert!(t.join("d").join(f).is_file(), "{f}");
+    }
+    let rep = t.json("d/report.json");
+    assert_eq!(rep["robots"][0]["model"], "IRB4400_60");
+    assert_eq!(rep["robots"][0]["role"], "spray");
+    assert_eq!(rep["robots"][1]["model"], "IRB2400_16");
+    assert_eq!(rep["robots"][1]["role"], "dry");
+    assert_eq!(rep["tasks"][0]["tool_radius_mm"], 50.0);
+    let missing: Vec<&str> =
+        rep["missing_stages"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    assert!(missing.contains(&"segment") && missing.contains(&"export"), "{missing:?}");
+    assert!(!missing.contains(&"load"));
+    // No RAPID is invented.
+    assert!(!t.join("d/T_ROB1").exists());
+    let w = &rep["workpiece"]["prepared"];
+    assert_eq!(w["closed"], true);
+    assert!((w["size_mm"][0].as_f64().unwrap() - 400.0).abs() < 1.0);
+    // Resting on the table top (z = 800 mm in the default cell).
+    let uframe_z = rep["work_object"]["uframe"]["pos_mm"][2].as_f64().unwrap();
+    assert!((uframe_z - 800.0).abs() < 1e-6, "{uframe_z}");
+    // Both robots reach the whole top and sides of the demonstrator.
+    for r in rep["reach"].as_array().unwrap() {
+        assert_eq!(r["reachable"], r["samples"], "{r}");
+    }
+}
+
+#[test]
+fn reproducible_runs_are_byte_identical_and_the_written_project_reproduces_them() {
+    let t = TestDir::new();
+    t.run(&["demo", "--out", "a", "--reproducible"]).expect_code(0);
+    t.run(&["demo", "--out", "b", "--reproducible"]).expect_code(0);
+    for f in OUT_FILES {
+        assert!(t.read(&format!("a/{f}")) == t.read(&format!("b/{f}")), "{f} differs");
+    }
+    t.run(&["plan", "--project", "a/project.toml", "--out", "c", "--reproducible"]).expect_code(0);
+    for f in OUT_FILES {
+        assert!(t.read(&format!("a/{f}")) == t.read(&format!("c/{f}")), "{f} differs after re-planning");
+    }
+}
+
+#[test]
+fn plan_a_mesh_file_from_shape() {
+    let t = TestDir::new();
+    t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.stl"]).expect_code(0);
+    let r = t.run(&["plan", "--workpiece", "cube.stl"]).expect_code(0);
+    assert!(r.stdout.contains("200 × 200 × 200 mm"), "{}", r.stdout);
+    let rep = t.json("out/cube/report.json");
+    assert_eq!(rep["workpiece"]["kind"], "mesh");
+    assert_eq!(rep["workpiece"]["input"]["triangles"], 1200);
+    assert_eq!(rep["workpiece"]["prepared"]["closed"], true);
+    // Timings are present without --reproducible.
+    assert!(rep["stages"][0]["seconds"].is_number());
+    // The planned project names the workpiece file by absolute path.
+    let p = String::from_utf8(t.read("out/cube/project.toml")).unwrap();
+    assert!(p.contains("cube.stl"), "{p}");
+}
+
+#[test]
+fn bad_input_exits_2_with_a_message() {
+    let t = TestDir::new();
+    let r = t.run(&["plan"]).expect_code(2);
+    assert!(r.stderr.contains("--workpiece"), "{}", r.stderr);
+    let r = t.run(&["plan", "--workpiece", "nope.stl"]).expect_code(2);
+    assert!(r.stderr.contains("nope.stl"), "{}", r.stderr);
+    std::fs::write(t.join("bad.stl"), b"\x00\x01garbage that is not an STL").unwrap();
+    let r = t.run(&["plan", "--workpiece", "bad.stl"]).expect_code(2);
+    assert!(r.stderr.contains("bad.stl"), "{}", r.stderr);
+    std::fs::write(t.join("p.toml"), "version = 1\nname = 3\n").unwrap();
+    let r = t.run(&["plan", "--project", "p.toml"]).expect_code(2);
+    assert!(r.stderr.contains("p.toml:2:"), "{}", r.stderr);
+    t.run(&["no-such-verb"]).expect_code(2);
+    t.run(&["shape", "pyramid", "-o", "x.stl"]).expect_code(2);
+}
+
+#[test]
+fn help_exits_0() {
+    let t = TestDir::new();
+    for verb in ["demo", "plan", "new", "shape", "mesh-stats"] {
+        let r = t.run(&[verb, "--help"]).expect_code(0);
+        assert!(r.stdout.contains("Usage"), "{verb}: {}", r.stdout);
+    }
+}
+
+#[test]
+fn new_never_overwrites_without_force() {
+    let t = TestDir::new();
+    t.run(&["new", "p.toml"]).expect_code(0);
+    let before = t.read("p.toml");
+    std::fs::write(t.join("p.toml"), b"# mine\n").unwrap();
+    let r = t.run(&["new", "p.toml"]).expect_code(2);
+    assert!(r.stderr.contains("--force"), "{}", r.stderr);
+    assert_eq!(t.read("p.toml"), b"# mine\n");
+    t.run(&["new", "p.toml", "--force"]).expect_code(0);
+    assert_eq!(t.read("p.toml"), before);
+    // The default project plans.
+    t.run(&["plan", "--project", "p.toml", "--out", "o"]).expect_code(0);
+}
+
+#[test]
+fn shape_list_names_every_shape() {
+    let t = TestDir::new();
+    let r = t.run(&["shape", "--list"]).expect_code(0);
+    for n in ["demonstrator", "cube", "torus", "hood", "bowl", "plate-holes"] {
+        assert!(r.stdout.contains(n), "{n}: {}", r.stdout);
+    }
+}
+
+#[test]
+fn mesh_stats_of_a_cube() {
+    let t = TestDir::new();
+    t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.ply"]).expect_code(0);
+    let r = t.run(&["mesh-stats", "cube.ply", "--json"]).expect_code(0);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(v["triangles"], 1200);
+    assert_eq!(v["closed"], true);
+    assert_eq!(v["components"], 1);
+    assert_eq!(v["boundary_loops"], 0);
+    assert!((v["area_mm2"].as_f64().unwrap() - 240_000.0).abs() < 1e-3);
+    assert!((v["signed_volume_mm3"].as_f64().unwrap() - 8.0e6).abs() < 1.0);
+    // In metres the same file is 1000 × larger.
+    let r = t.run(&["mesh-stats", "cube.ply", "--units", "m", "--json"]).expect_code(0);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert!((v["size_mm"][0].as_f64().unwrap() - 200_000.0).abs() < 1e-3);
+    let r = t.run(&["mesh-stats", "cube.ply"]).expect_code(0);
+    assert!(r.stdout.contains("inradius/circumradius"), "{}", r.stdout);
+}
