@@ -8,6 +8,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::time::Instant;
 
 use rosi_core::math::{Point3, Vector3};
+use rosi_core::mesh::repair::{self, WeldOptions};
 use rosi_core::mesh::TriMesh;
 use rosi_core::{CadFaceId, VertexId};
 
@@ -101,9 +102,7 @@ pub(crate) fn assemble(
         stats.features_s += t0.elapsed().as_secs_f64();
 
         let t0 = Instant::now();
-        let before = part.vertex_count();
-        let part = weld(&part, &canon)?;
-        stats.welded_vertices += before - part.vertex_count();
+        stats.welded_vertices += weld(&mut part, opts.weld_tolerance_m);
         stats.weld_s += t0.elapsed().as_secs_f64();
 
         match part.stored_vertex_normals() {
@@ -293,57 +292,26 @@ fn matched_ends(
     [(xa, ya), (xb, yb)]
 }
 
-/// Weld the vertices of one component.
-///
-/// Uses the crate's own map (the same one the feature edges were found with): vertices merge
-/// into their representative, normals average, triangles that collapse are dropped, feature
-/// edges and CAD face ids carry over.
-fn weld(mesh: &TriMesh, canon: &[u32]) -> Result<TriMesh, rosi_core::mesh::MeshError> {
-    let mut new_id = vec![u32::MAX; mesh.vertex_count()];
-    let mut positions = Vec::new();
-    let mut normals: Vec<Vector3> = Vec::new();
-    let old_normals = mesh.stored_vertex_normals().map(<[Vector3]>::to_vec);
-    for (v, &c) in canon.iter().enumerate() {
-        let c = c as usize;
-        if new_id[c] == u32::MAX {
-            #[expect(clippy::cast_possible_truncation, reason = "vertex ids are u32")]
-            let id = positions.len() as u32;
-            new_id[c] = id;
-            positions.push(mesh.positions()[c]);
-            normals.push(Vector3::zeros());
-        }
-        new_id[v] = new_id[c];
-        if let Some(n) = &old_normals {
-            normals[new_id[v] as usize] += n[v];
-        }
+/// Weld the vertices of one component with `rosi_core`'s weld (normals average, feature edges
+/// and CAD face ids carry over), then drop the triangles that collapsed.
+fn weld(mesh: &mut TriMesh, tol: f64) -> usize {
+    let before = mesh.vertex_count();
+    repair::weld(
+        mesh,
+        &WeldOptions {
+            tolerance_m: Some(tol),
+            ..WeldOptions::default()
+        },
+    );
+    let keep: Vec<bool> = mesh
+        .faces()
+        .iter()
+        .map(|f| f[0] != f[1] && f[1] != f[2] && f[0] != f[2])
+        .collect();
+    if keep.iter().any(|k| !k) {
+        repair::retain_faces(mesh, &keep);
     }
-    let cad = mesh.cad_faces().unwrap_or(&[]);
-    let mut faces = Vec::with_capacity(mesh.face_count());
-    let mut cad_out = Vec::with_capacity(mesh.face_count());
-    for (t, f) in mesh.faces().iter().enumerate() {
-        let g = f.map(|v| VertexId(new_id[v.idx()]));
-        if g[0] != g[1] && g[1] != g[2] && g[0] != g[2] {
-            faces.push(g);
-            if let Some(&c) = cad.get(t) {
-                cad_out.push(c);
-            }
-        }
-    }
-    let mut out = TriMesh::new(positions, faces)?;
-    if !cad.is_empty() {
-        out.set_cad_faces(Some(cad_out))?;
-    }
-    if old_normals.is_some() {
-        out.set_vertex_normals(Some(normals))?;
-    }
-    for e in mesh.feature_edges() {
-        out.set_feature_edge(
-            VertexId(new_id[e.a.idx()]),
-            VertexId(new_id[e.b.idx()]),
-            true,
-        );
-    }
-    Ok(out)
+    before - mesh.vertex_count()
 }
 
 /// Vertex-connected components of the mesh's triangles.
