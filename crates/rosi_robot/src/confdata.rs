@@ -48,13 +48,25 @@ impl ConfData {
 #[must_use]
 pub fn quadrant(angle_rad: f64) -> i8 {
     let q = angle_rad.to_degrees() / 90.0;
-    let r = q.round();
+    let r = fast_floor(q + 0.5);
     let f = if (q - r).abs() < 1e-9 / 90.0 {
         r
     } else {
-        q.floor()
+        fast_floor(q)
     };
     f.clamp(f64::from(i8::MIN), f64::from(i8::MAX)) as i8
+}
+
+/// `floor` without a libm call (baseline x86-64 has no rounding instruction); exact for
+/// |x| < 2⁶³, saturating beyond, 0 for NaN.
+#[inline]
+pub(crate) fn fast_floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
 }
 
 impl RobotModel {
@@ -93,6 +105,13 @@ impl RobotModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_floor_matches_floor() {
+        for x in [-3.5, -3.0, -0.5, -0.0, 0.0, 0.3, 1.0, 2.999, 1e15, -1e15] {
+            assert_eq!(fast_floor(x), x.floor(), "{x}");
+        }
+    }
 
     #[test]
     fn quadrants() {

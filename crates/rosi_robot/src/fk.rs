@@ -77,8 +77,14 @@ impl RobotModel {
     /// `tool0` in the base frame for serial joint angles.
     #[inline]
     pub(crate) fn fk_serial(&self, s: &[f64; 6]) -> Frame {
-        let o = &self.opw;
         let (s1, c1) = s[0].sin_cos();
+        self.fk_serial_sc1(s, s1, c1)
+    }
+
+    /// [`Self::fk_serial`] with `sin_cos(s[0])` already computed by the caller.
+    #[inline]
+    pub(crate) fn fk_serial_sc1(&self, s: &[f64; 6], s1: f64, c1: f64) -> Frame {
+        let o = &self.opw;
         let (s2, c2) = s[1].sin_cos();
         let (sp, cp) = (s[1] + s[2]).sin_cos();
         let (s4, c4) = s[3].sin_cos();

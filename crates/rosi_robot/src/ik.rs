@@ -13,7 +13,7 @@ use arrayvec::ArrayVec;
 use rosi_core::math::{Matrix3, Pose, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::confdata::{quadrant, ConfData};
+use crate::confdata::{fast_floor, quadrant, ConfData};
 use crate::error::IkError;
 use crate::fk::Frame;
 use crate::joints::{AxisRange, Joints};
@@ -127,7 +127,7 @@ fn wrap(a: f64) -> f64 {
 #[inline]
 fn turns(a: f64, r: &AxisRange, tol: f64) -> ArrayVec<f64, 4> {
     let mut out = ArrayVec::new();
-    let k0 = ((r.min - tol - a) / TAU).ceil();
+    let k0 = -fast_floor((a - r.min + tol) / TAU);
     let mut k = k0;
     loop {
         let v = a + k * TAU;
@@ -166,6 +166,18 @@ fn keep_min(slot: &mut Option<(f64, IkError)>, score: f64, e: IkError) {
 }
 
 impl Failures {
+    /// Axis `i` cannot take `value` (mod 2π) within `r`.
+    fn axis(&mut self, i: usize, value: f64, r: &AxisRange) {
+        let k = ((0.5 * (r.min + r.max) - value) / TAU).round();
+        let e = IkError::JointLimit {
+            axis: i as u8 + 1,
+            value_rad: value + k * TAU,
+            min_rad: r.min,
+            max_rad: r.max,
+        };
+        keep_min(&mut self.joint, turn_violation(value, r), e);
+    }
+
     fn into_error(self) -> IkError {
         if let Some(e) = self.internal {
             e
@@ -262,6 +274,9 @@ impl RobotModel {
     /// The allocation-free core: clears `out` and fills it with every solution, ordered by
     /// branch (= `cfx` 0…7 away from singularities), then ascending A1, A2/A3, A4, A5, A6.
     ///
+    /// Branches are pruned as early as possible: axis 1 before the elbow, axes 2/3 and the
+    /// coupled limit before the wrist, axes 4–6 before the FK check.
+    ///
     /// # Errors
     /// As [`RobotModel::inverse`]; `out` is then empty.
     pub fn inverse_into(
@@ -296,6 +311,8 @@ impl RobotModel {
                 return Err(IkError::OutOfReach { excess_m: excess });
             }
         }
+        let tol = opts.limit_tol_rad;
+        let lim = &self.limits;
         let s = (rho2 - o.b * o.b).max(0.0).sqrt();
         let shoulder_singular = rho2.sqrt() < opts.shoulder_singular_tol_m;
         let (c2l, k) = (o.c2, self.k);
@@ -309,6 +326,11 @@ impl RobotModel {
                 let rr = if back { -s } else { s };
                 wrap(phi_wc - o.b.atan2(rr))
             };
+            let v1 = turns(t1, &lim[0], tol);
+            if v1.is_empty() {
+                fail.axis(0, t1, &lim[0]);
+                continue;
+            }
             let (s1, c1) = t1.sin_cos();
             let rproj = wc.x * c1 + wc.y * s1;
             let dx = rproj - o.a1;
@@ -327,10 +349,6 @@ impl RobotModel {
             let s3 = ((c2l * c2l + k * k - d2) / den).clamp(-1.0, 1.0);
             let c3 = ((kmax * kmax - d2).max(0.0) * (d2 - kmin * kmin).max(0.0)).sqrt() / den;
             let elbow_singular = c3 < opts.singular_tol;
-            // A = Rz(−θ1)·R0e.
-            let a0 = r0e.row(0) * c1 + r0e.row(1) * s1;
-            let a1 = r0e.row(1) * c1 - r0e.row(0) * s1;
-            let a2 = r0e.row(2);
             for behind in [false, true] {
                 if behind && c3 == 0.0 {
                     continue; // stretched exactly: both elbow branches coincide
@@ -344,7 +362,23 @@ impl RobotModel {
                 let st2 = dx * d0z - dz * d0x;
                 let ct2 = dx * d0x + dz * d0z;
                 let t2 = st2.atan2(ct2);
-                let n = st2.hypot(ct2);
+                let j3 = if self.parallel_bar { wrap(t3 + t2) } else { t3 };
+                let v2 = turns(t2, &lim[1], tol);
+                let v3 = turns(j3, &lim[2], tol);
+                if v2.is_empty() || v3.is_empty() {
+                    if v2.is_empty() {
+                        fail.axis(1, t2, &lim[1]);
+                    }
+                    if v3.is_empty() {
+                        fail.axis(2, j3, &lim[2]);
+                    }
+                    continue;
+                }
+                let pairs = self.coupled_pairs(&v2, &v3, tol, &mut fail);
+                if pairs.is_empty() {
+                    continue;
+                }
+                let n = (st2 * st2 + ct2 * ct2).sqrt();
                 let (st2, ct2) = if n > 0.0 {
                     (st2 / n, ct2 / n)
                 } else {
@@ -352,11 +386,13 @@ impl RobotModel {
                 };
                 let sp = st2 * ct3 + ct2 * st3;
                 let cp = ct2 * ct3 - st2 * st3;
-                // M = Ry(−φ)·A = Rx(θ4)·Ry(θ5)·Rx(θ6).
+                // M = Ry(−φ)·Rz(−θ1)·R0e = Rx(θ4)·Ry(θ5)·Rx(θ6).
+                let a0 = r0e.row(0) * c1 + r0e.row(1) * s1;
+                let m1 = r0e.row(1) * c1 - r0e.row(0) * s1;
+                let a2 = r0e.row(2);
                 let m0 = a0 * cp - a2 * sp;
-                let m1 = a1;
                 let m2 = a0 * sp + a2 * cp;
-                let sb = m1[0].hypot(m2[0]);
+                let sb = (m1[0] * m1[0] + m2[0] * m2[0]).sqrt();
                 let (t4, s4, c4) = if sb < opts.wrist_free_tol {
                     let t4 = wrap(opts.wrist_free_j4_rad);
                     let (s4, c4) = t4.sin_cos();
@@ -371,11 +407,18 @@ impl RobotModel {
                     t5 = 0.0; // exact wrist singularity: no sign noise in A5 (cfx bit 0)
                 }
                 let t6 = (-n1[2]).atan2(n1[1]);
-                let wrist_singular = t5.sin().abs() < opts.singular_tol;
                 let sing = Singularity {
-                    wrist: wrist_singular,
+                    wrist: sb < opts.singular_tol, // sb = |sin A5|
                     shoulder: shoulder_singular,
                     elbow: elbow_singular,
+                };
+                // cfx bits of the arm (as `RobotModel::confdata`; recomputed from the
+                // joints where the branch sits on a boundary).
+                let arm_bits = if rproj.abs() > 1e-9 && ca.abs() > 1e-9 {
+                    4 * u8::from(rproj < 0.0) + 2 * u8::from(ca < 0.0)
+                } else {
+                    let (rw, _) = self.planar_wrist(t2, t3);
+                    4 * u8::from(rw < 0.0) + 2 * u8::from((t3 + self.psi).cos() < 0.0)
                 };
                 for flip in [false, true] {
                     let serial = if flip {
@@ -383,7 +426,14 @@ impl RobotModel {
                     } else {
                         [t1, t2, t3, t4, t5, t6]
                     };
-                    self.expand(&serial, &target, opts, sing, &mut fail, out);
+                    let branch = Branch {
+                        v1: &v1,
+                        pairs: &pairs,
+                        arm_bits,
+                        sing,
+                        sin_cos1: (s1, c1),
+                    };
+                    self.expand_wrist(&serial, &branch, &target, opts, &mut fail, out);
                 }
             }
         }
@@ -394,56 +444,20 @@ impl RobotModel {
         }
     }
 
-    /// Check one branch (limits, coupled limit, FK) and push its turn variants.
+    /// The (A2, A3) turn pairs inside the coupled limit; records the failure when none is.
     #[inline]
-    fn expand(
+    fn coupled_pairs(
         &self,
-        serial: &[f64; 6],
-        target: &Frame,
-        opts: &IkOptions,
-        sing: Singularity,
+        v2: &ArrayVec<f64, 4>,
+        v3: &ArrayVec<f64, 4>,
+        tol: f64,
         fail: &mut Failures,
-        out: &mut IkSolutions,
-    ) {
-        let tol = opts.limit_tol_rad;
-        let lim = &self.limits;
-        let mut abb = *serial;
-        if self.parallel_bar {
-            abb[2] = wrap(serial[2] + serial[1]);
-        }
-        let v: [ArrayVec<f64, 4>; 6] = std::array::from_fn(|i| turns(abb[i], &lim[i], tol));
-        if v.iter().any(ArrayVec::is_empty) {
-            let mut worst = (0.0, 0usize);
-            let mut total = 0.0;
-            for (i, vi) in v.iter().enumerate() {
-                if vi.is_empty() {
-                    let viol = turn_violation(abb[i], &lim[i]);
-                    total += viol;
-                    if viol > worst.0 {
-                        worst = (viol, i);
-                    }
-                }
-            }
-            let i = worst.1;
-            let k = ((0.5 * (lim[i].min + lim[i].max) - abb[i]) / TAU).round();
-            let e = IkError::JointLimit {
-                axis: i as u8 + 1,
-                value_rad: abb[i] + k * TAU,
-                min_rad: lim[i].min,
-                max_rad: lim[i].max,
-            };
-            keep_min(&mut fail.joint, total, e);
-            return;
-        }
-        // Coupled limit: collect the admissible (A2, A3) pairs.
-        let mut pairs: ArrayVec<(f64, f64), 4> = ArrayVec::new();
-        for &j2 in &v[1] {
-            for &j3 in &v[2] {
-                let ok = self.coupled.is_none_or(|c| c.contains(j2, j3, tol));
-                if ok && !pairs.is_full() {
-                    pairs.push((j2, j3));
-                } else if !ok {
-                    if let Some(c) = self.coupled {
+    ) -> ArrayVec<(f64, f64), 4> {
+        let mut pairs = ArrayVec::new();
+        for &j2 in v2 {
+            for &j3 in v3 {
+                match self.coupled {
+                    Some(c) if !c.contains(j2, j3, tol) => {
                         let dd = j3 - j2;
                         let viol = (c.min - dd).max(dd - c.max);
                         let e = IkError::CoupledLimit {
@@ -453,14 +467,43 @@ impl RobotModel {
                         };
                         keep_min(&mut fail.coupled, viol, e);
                     }
+                    _ => {
+                        if !pairs.is_full() {
+                            pairs.push((j2, j3));
+                        }
+                    }
                 }
             }
         }
-        if pairs.is_empty() {
+        pairs
+    }
+
+    /// Check the wrist axes of one branch and the FK, then push its turn variants.
+    #[inline]
+    fn expand_wrist(
+        &self,
+        serial: &[f64; 6],
+        branch: &Branch<'_>,
+        target: &Frame,
+        opts: &IkOptions,
+        fail: &mut Failures,
+        out: &mut IkSolutions,
+    ) {
+        let tol = opts.limit_tol_rad;
+        let lim = &self.limits;
+        let v4 = turns(serial[3], &lim[3], tol);
+        let v5 = turns(serial[4], &lim[4], tol);
+        let v6 = turns(serial[5], &lim[5], tol);
+        if v4.is_empty() || v5.is_empty() || v6.is_empty() {
+            for (i, v) in [(3, &v4), (4, &v5), (5, &v6)] {
+                if v.is_empty() {
+                    fail.axis(i, serial[i], &lim[i]);
+                }
+            }
             return;
         }
         // FK check of the branch (its turn variants differ only by whole turns).
-        let got = self.fk_serial(serial);
+        let got = self.fk_serial_sc1(serial, branch.sin_cos1.0, branch.sin_cos1.1);
         let dp = (got.pos - target.pos).norm();
         let dr = (got.rot - target.rot).abs().max();
         if !(dp <= opts.verify_tol_m && dr <= opts.verify_tol_rot) {
@@ -470,18 +513,14 @@ impl RobotModel {
             });
             return;
         }
-        // cfx from the geometry of this branch (same formula as `RobotModel::confdata`).
-        let (rw, _) = self.planar_wrist(serial[1], serial[2]);
-        let behind_lower = (serial[2] + self.psi).cos() < 0.0;
-        let cfx = 4 * u8::from(rw < 0.0) + 2 * u8::from(behind_lower);
-        for &j1 in &v[0] {
+        for &j1 in branch.v1 {
             let cf1 = quadrant(j1);
-            for &(j2, j3) in &pairs {
-                for &j4 in &v[3] {
+            for &(j2, j3) in branch.pairs {
+                for &j4 in &v4 {
                     let cf4 = quadrant(j4);
-                    for &j5 in &v[4] {
-                        let cfx = cfx + u8::from(j5 < 0.0);
-                        for &j6 in &v[5] {
+                    for &j5 in &v5 {
+                        let cfx = branch.arm_bits + u8::from(j5 < 0.0);
+                        for &j6 in &v6 {
                             let sol = IkSolution {
                                 joints: Joints([j1, j2, j3, j4, j5, j6]),
                                 conf: ConfData {
@@ -490,7 +529,7 @@ impl RobotModel {
                                     cf6: quadrant(j6),
                                     cfx,
                                 },
-                                singularity: sing,
+                                singularity: branch.sing,
                             };
                             if out.try_push(sol).is_err() {
                                 return; // capacity is guaranteed by the model's limit check
@@ -501,6 +540,16 @@ impl RobotModel {
             }
         }
     }
+}
+
+/// The arm part of one IK branch, shared by its two wrist solutions.
+struct Branch<'a> {
+    v1: &'a ArrayVec<f64, 4>,
+    pairs: &'a ArrayVec<(f64, f64), 4>,
+    arm_bits: u8,
+    sing: Singularity,
+    /// `sin_cos(θ1)` of this branch's axis-1 angle.
+    sin_cos1: (f64, f64),
 }
 
 #[cfg(test)]
