@@ -142,9 +142,9 @@ pub enum Output {
 /// Options of [`mesh_svg`], [`mesh_png`] and [`render_rgb`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderOptions {
-    /// Picture width in pixels (default 800; clamped to 16–8192).
+    /// Picture width in pixels (default 800; clamped to 16–4096).
     pub width: u32,
-    /// Picture height in pixels (default 600; clamped to 16–8192).
+    /// Picture height in pixels (default 600; clamped to 16–4096).
     pub height: u32,
     /// The view direction (default [`View::Iso`]).
     pub view: View,
@@ -166,7 +166,8 @@ pub struct RenderOptions {
     pub wireframe: bool,
     /// The background colour (default white).
     pub background: Rgb,
-    /// Raster supersampling factor per axis for anti-aliasing (default 2; clamped to 1–4).
+    /// Raster supersampling factor per axis for anti-aliasing (default 2; clamped to 1–4, and lowered for big pictures so
+    /// that at most 4096² samples are held).
     pub supersample: u32,
 }
 
@@ -235,6 +236,10 @@ const NO_VALUE: Rgb = [150, 150, 150];
 const MARGIN_PX: f64 = 12.0;
 const TITLE_PX: f64 = 34.0;
 const LEGEND_PX: f64 = 120.0;
+/// The largest picture side.
+const MAX_SIDE_PX: u32 = 4096;
+/// The most raster samples (supersampling is reduced to stay below).
+const MAX_SAMPLES: u64 = 4096 * 4096;
 
 /// Tableau-10 colours (lightened a little for shading).
 const PALETTE: [Rgb; 10] = [
@@ -470,8 +475,8 @@ fn shade(c: Rgb, k: f64) -> Rgb {
 }
 
 fn build_scene(mesh: &TriMesh, opts: &RenderOptions) -> Scene {
-    let width = opts.width.clamp(16, 8192);
-    let height = opts.height.clamp(16, 8192);
+    let width = opts.width.clamp(16, MAX_SIDE_PX);
+    let height = opts.height.clamp(16, MAX_SIDE_PX);
     let legend = match &opts.colouring {
         Colouring::FaceScalar(s) | Colouring::VertexScalar(s) => Some((s.clone(), s.bounds())),
         _ => None,
@@ -626,11 +631,15 @@ pub fn render_rgb(mesh: &TriMesh, opts: &RenderOptions) -> RgbImage {
 }
 
 fn rasterise(scene: &Scene, opts: &RenderOptions) -> RgbImage {
-    let ss = opts.supersample.clamp(1, 4);
+    // At most MAX_SIDE_PX² samples (7 bytes each).
+    let mut ss = opts.supersample.clamp(1, 4);
+    while ss > 1 && u64::from(scene.width * ss) * u64::from(scene.height * ss) > MAX_SAMPLES {
+        ss -= 1;
+    }
     let (w, h) = ((scene.width * ss) as usize, (scene.height * ss) as usize);
     let s = f64::from(ss);
-    let mut rgb: Vec<[f32; 3]> = vec![opts.background.map(f32::from); w * h];
-    let mut zbuf = vec![f64::NEG_INFINITY; w * h];
+    let mut rgb: Vec<Rgb> = vec![opts.background; w * h];
+    let mut zbuf = vec![f32::NEG_INFINITY; w * h];
     for f in &scene.faces {
         let p = f.pts.map(|q| [q[0] * s, q[1] * s, q[2]]);
         let area = edge_fn(p[0], p[1], p[2]);
@@ -650,15 +659,22 @@ fn rasterise(scene: &Scene, opts: &RenderOptions) -> RgbImage {
                 if b0 < 0.0 || b1 < 0.0 || b2 < 0.0 {
                     continue;
                 }
-                let z = b0 * p[0][2] + b1 * p[1][2] + b2 * p[2][2];
+                #[expect(clippy::cast_possible_truncation, reason = "depth precision suffices")]
+                let z = (b0 * p[0][2] + b1 * p[1][2] + b2 * p[2][2]) as f32;
                 let i = y * w + x;
                 if z > zbuf[i] {
                     zbuf[i] = z;
-                    #[expect(clippy::cast_possible_truncation, reason = "colour weights in [0, 1]")]
+                    #[expect(
+                        clippy::cast_possible_truncation,
+                        clippy::cast_sign_loss,
+                        reason = "clamped to 0–255"
+                    )]
                     let c = [0, 1, 2].map(|k| {
                         (b0 * f64::from(f.colour[0][k])
                             + b1 * f64::from(f.colour[1][k])
-                            + b2 * f64::from(f.colour[2][k])) as f32
+                            + b2 * f64::from(f.colour[2][k]))
+                        .round()
+                        .clamp(0.0, 255.0) as u8
                     });
                     rgb[i] = c;
                 }
@@ -672,23 +688,17 @@ fn rasterise(scene: &Scene, opts: &RenderOptions) -> RgbImage {
     let (ow, oh) = (scene.width as usize, scene.height as usize);
     let ssu = ss as usize;
     let mut pixels = Vec::with_capacity(3 * ow * oh);
-    #[expect(clippy::cast_precision_loss, reason = "≤ 16 samples")]
-    let norm = (ssu * ssu) as f32;
+    let norm = ss * ss;
     for y in 0..oh {
         for x in 0..ow {
-            let mut acc = [0f32; 3];
+            let mut acc = [0u32; 3];
             for dy in 0..ssu {
                 for dx in 0..ssu {
                     let c = rgb[(y * ssu + dy) * w + x * ssu + dx];
-                    acc = [acc[0] + c[0], acc[1] + c[1], acc[2] + c[2]];
+                    acc = [0, 1, 2].map(|k| acc[k] + u32::from(c[k]));
                 }
             }
-            #[expect(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                reason = "0–255"
-            )]
-            pixels.extend(acc.map(|v| (v / norm).round().clamp(0.0, 255.0) as u8));
+            pixels.extend(acc.map(|v| u8::try_from((v + norm / 2) / norm).unwrap_or(u8::MAX)));
         }
     }
     RgbImage {
@@ -723,8 +733,8 @@ fn pixel_box(p: &[[f64; 3]; 3], w: usize, h: usize) -> (usize, usize, usize, usi
 
 /// Draw a thick segment as discs along it, each pixel tested against the z-buffer.
 fn stamp_segment(
-    rgb: &mut [[f32; 3]],
-    zbuf: &[f64],
+    rgb: &mut [Rgb],
+    zbuf: &[f32],
     w: usize,
     h: usize,
     s: f64,
@@ -743,14 +753,15 @@ fn stamp_segment(
         reason = "bounded above"
     )]
     let steps = (len / (0.5 * r.min(1.0))).ceil().max(1.0) as usize;
-    let c = seg.colour.map(f32::from);
+    let c = seg.colour;
     #[expect(clippy::cast_precision_loss, reason = "image sizes ≤ 32768")]
     let (wf, hf) = (w as f64, h as f64);
     for k in 0..=steps {
         #[expect(clippy::cast_precision_loss, reason = "step counts")]
         let t = k as f64 / steps as f64;
         let (x, y) = (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]));
-        let z = seg.a[2] + t * (seg.b[2] - seg.a[2]) + bias;
+        #[expect(clippy::cast_possible_truncation, reason = "depth precision suffices")]
+        let z = (seg.a[2] + t * (seg.b[2] - seg.a[2]) + bias) as f32;
         #[expect(
             clippy::cast_possible_truncation,
             clippy::cast_sign_loss,
