@@ -1,0 +1,3 @@
+//! Integration tests of the `rosi3d` binary: one module per area.
+
+mod import;
