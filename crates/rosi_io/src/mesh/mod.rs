@@ -189,7 +189,7 @@ fn read_all(mut reader: impl Read) -> Result<Vec<u8>, MeshIoError> {
 /// # Errors
 /// [`MeshIoError::Io`] if reading fails, [`MeshIoError::Format`] if the data is not valid STL.
 pub fn read_stl(reader: impl Read, builder: &mut MeshBuilder) -> Result<(), MeshIoError> {
-    stl::parse(&read_all(reader)?, builder)
+    stl::parse(&read_all(reader)?, builder, false)
 }
 
 /// Read an OBJ into `builder`, in file units.
@@ -219,9 +219,23 @@ pub fn parse_bytes(
     builder: &mut MeshBuilder,
 ) -> Result<(), MeshIoError> {
     match format {
-        MeshFormat::Stl => stl::parse(data, builder),
+        MeshFormat::Stl => stl::parse(data, builder, false),
         MeshFormat::Obj => obj::parse(data, builder),
         MeshFormat::Ply => ply::parse(data, builder),
+    }
+}
+
+/// As [`parse_bytes`], but STL corners that are bit-identical share a vertex already while
+/// reading when welding is asked for (lossless, and far cheaper than welding the soup).
+fn parse_for_read(
+    data: &[u8],
+    format: MeshFormat,
+    opts: &ReadOptions,
+    builder: &mut MeshBuilder,
+) -> Result<(), MeshIoError> {
+    match format {
+        MeshFormat::Stl => stl::parse(data, builder, opts.weld),
+        _ => parse_bytes(data, format, builder),
     }
 }
 
@@ -268,7 +282,7 @@ pub fn read_mesh(
 ) -> Result<TriMesh, MeshIoError> {
     let data = read_all(reader)?;
     let mut b = MeshBuilder::new();
-    parse_bytes(&data, format, &mut b)?;
+    parse_for_read(&data, format, opts, &mut b)?;
     drop(data);
     finish(b, format, opts)
 }
@@ -286,7 +300,7 @@ pub fn read_mesh_path(path: impl AsRef<Path>, opts: &ReadOptions) -> Result<TriM
     let run = || {
         let data = std::fs::read(path).map_err(MeshIoError::io)?;
         let mut b = MeshBuilder::new();
-        parse_bytes(&data, format, &mut b)?;
+        parse_for_read(&data, format, opts, &mut b)?;
         drop(data);
         finish(b, format, opts)
     };

@@ -3,10 +3,13 @@
 
 use std::io::Write;
 
+use std::collections::hash_map::Entry;
+
 use rayon::prelude::*;
 use rosi_core::math::Point3;
 use rosi_core::mesh::TriMesh;
 use rosi_core::VertexId;
+use rustc_hash::FxHashMap;
 
 use super::error::{shorten, FormatErrorKind, Location, MeshIoError};
 use super::text::{is_space, Lexer};
@@ -47,11 +50,25 @@ fn classify(data: &[u8]) -> Kind {
     }
 }
 
-/// Parse STL bytes (ASCII or binary, detected) into `builder` as a triangle soup.
-pub(crate) fn parse(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIoError> {
+/// Parse STL bytes (ASCII or binary, detected) into `builder`: a triangle soup, or with
+/// `share_identical` an indexed mesh whose bit-identical corners share one vertex (the lossless
+/// part of welding, done while reading because it is much cheaper than on the soup).
+pub(crate) fn parse(
+    data: &[u8],
+    builder: &mut MeshBuilder,
+    share_identical: bool,
+) -> Result<(), MeshIoError> {
     match classify(data) {
+        Kind::Binary if share_identical => parse_binary_shared(data, builder),
         Kind::Binary => parse_binary(data, builder),
-        Kind::Ascii => parse_ascii(data, builder),
+        Kind::Ascii => {
+            let base = builder.positions.len();
+            parse_ascii(data, builder)?;
+            if share_identical {
+                share_identical_vertices(builder, base);
+            }
+            Ok(())
+        }
         Kind::Neither => Err(MeshIoError::format(
             MeshFormat::Stl,
             Location::Byte(0),
@@ -71,10 +88,15 @@ fn f32_at(c: &[u8], off: usize) -> f64 {
     ]))
 }
 
-fn parse_binary(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIoError> {
-    let err = |at: u64, kind| MeshIoError::format(MeshFormat::Stl, Location::Byte(at), kind);
+fn stl_err(at: u64, kind: FormatErrorKind) -> MeshIoError {
+    MeshIoError::format(MeshFormat::Stl, Location::Byte(at), kind)
+}
+
+/// The triangle records of a binary STL (checked against the header count; trailing bytes after
+/// the last record are tolerated, some writers pad).
+fn binary_records(data: &[u8]) -> Result<&[u8], MeshIoError> {
     if data.len() < HEADER + 4 {
-        return Err(err(
+        return Err(stl_err(
             0,
             FormatErrorKind::NotStl {
                 got: data.len() as u64,
@@ -85,7 +107,7 @@ fn parse_binary(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIoErro
     let expected = (HEADER + 4) as u64 + RECORD as u64 * u64::from(n);
     if (data.len() as u64) < expected {
         let complete = (data.len() - HEADER - 4) / RECORD;
-        return Err(err(
+        return Err(stl_err(
             (HEADER + 4 + complete * RECORD) as u64,
             FormatErrorKind::TruncatedStl {
                 expected,
@@ -94,11 +116,111 @@ fn parse_binary(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIoErro
             },
         ));
     }
-    // Trailing bytes after the last record are tolerated (some writers pad).
-    let n = n as usize;
-    let corners = n.checked_mul(3).filter(|&c| u32::try_from(c).is_ok());
-    let Some(corners) = corners else {
-        return Err(err(
+    Ok(&data[HEADER + 4..HEADER + 4 + n as usize * RECORD])
+}
+
+/// The byte offset of coordinate `axis` of corner `corner` (0-based over the file).
+fn corner_offset(corner: usize, axis: usize) -> u64 {
+    (HEADER + 4 + (corner / 3) * RECORD + 12 + 12 * (corner % 3) + 4 * axis) as u64
+}
+
+/// Binary STL straight into an indexed mesh: bit-identical corners (after `-0.0 → 0.0`) share
+/// one vertex, numbered in order of first appearance.
+fn parse_binary_shared(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIoError> {
+    let body = binary_records(data)?;
+    let n = body.len() / RECORD;
+    let mut seen: FxHashMap<[u32; 3], u32> = FxHashMap::default();
+    // A closed mesh has about half as many vertices as triangles.
+    seen.reserve(n / 2 + 1);
+    builder.positions.reserve(n / 2 + 1);
+    builder.faces.reserve(n);
+    let bits = |c: &[u8], o: usize| {
+        let b = u32::from_le_bytes([c[o], c[o + 1], c[o + 2], c[o + 3]]);
+        // -0.0 and 0.0 are the same point.
+        if b == 0x8000_0000 {
+            0
+        } else {
+            b
+        }
+    };
+    for (t, rec) in body.chunks_exact(RECORD).enumerate() {
+        let mut face = [VertexId(0); 3];
+        for (k, slot) in face.iter_mut().enumerate() {
+            let o = 12 + 12 * k;
+            let key = [bits(rec, o), bits(rec, o + 4), bits(rec, o + 8)];
+            let next = builder.positions.len();
+            let id = match seen.entry(key) {
+                Entry::Occupied(e) => *e.get(),
+                Entry::Vacant(e) => {
+                    let p = key.map(|b| f64::from(f32::from_bits(b)));
+                    if let Some(axis) = p.iter().position(|c| !c.is_finite()) {
+                        let corner = 3 * t + k;
+                        return Err(stl_err(
+                            corner_offset(corner, axis),
+                            FormatErrorKind::NonFinite {
+                                vertex: corner as u64,
+                                value: p[axis],
+                            },
+                        ));
+                    }
+                    let id = u32::try_from(next).map_err(|_| {
+                        stl_err(
+                            80,
+                            FormatErrorKind::TooMany {
+                                what: "vertices",
+                                count: next as u64 + 1,
+                            },
+                        )
+                    })?;
+                    builder.positions.push(Point3::new(p[0], p[1], p[2]));
+                    *e.insert(id)
+                }
+            };
+            *slot = VertexId(id);
+        }
+        builder.faces.push(face);
+    }
+    Ok(())
+}
+
+/// Make corners with bit-identical positions (from vertex `base` on) share one vertex.
+fn share_identical_vertices(builder: &mut MeshBuilder, base: usize) {
+    let mut seen: FxHashMap<[u64; 3], u32> = FxHashMap::default();
+    let mut map = Vec::with_capacity(builder.positions.len() - base);
+    let mut kept = Vec::new();
+    for p in &builder.positions[base..] {
+        let key = [
+            (p.x + 0.0).to_bits(),
+            (p.y + 0.0).to_bits(),
+            (p.z + 0.0).to_bits(),
+        ];
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the soup had u32-addressable vertices"
+        )]
+        let next = (base + kept.len()) as u32;
+        let id = *seen.entry(key).or_insert(next);
+        if id == next {
+            kept.push(*p);
+        }
+        map.push(id);
+    }
+    builder.positions.truncate(base);
+    builder.positions.extend(kept);
+    for f in &mut builder.faces {
+        for v in f.iter_mut() {
+            if v.idx() >= base {
+                *v = VertexId(map[v.idx() - base]);
+            }
+        }
+    }
+}
+
+fn parse_binary(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIoError> {
+    let body = binary_records(data)?;
+    let n = body.len() / RECORD;
+    let Some(corners) = n.checked_mul(3).filter(|&c| u32::try_from(c).is_ok()) else {
+        return Err(stl_err(
             80,
             FormatErrorKind::TooMany {
                 what: "vertices",
@@ -106,7 +228,6 @@ fn parse_binary(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIoErro
             },
         ));
     };
-    let body = &data[HEADER + 4..HEADER + 4 + n * RECORD];
     let base = builder.positions.len();
     builder.positions.resize(base + corners, Point3::origin());
     builder.positions[base..]
@@ -124,17 +245,10 @@ fn parse_binary(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIoErro
         .position_first(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()));
     if let Some(i) = bad {
         let p = builder.positions[base + i];
-        let axis = if !p.x.is_finite() {
-            0
-        } else if !p.y.is_finite() {
-            1
-        } else {
-            2
-        };
-        let at = HEADER + 4 + (i / 3) * RECORD + 12 + 12 * (i % 3) + 4 * axis;
+        let axis = (0..3).find(|&a| !p[a].is_finite()).unwrap_or(2);
         builder.positions.truncate(base);
-        return Err(err(
-            at as u64,
+        return Err(stl_err(
+            corner_offset(i, axis),
             FormatErrorKind::NonFinite {
                 vertex: i as u64,
                 value: p[axis],

@@ -201,3 +201,56 @@ fn path_round_trip_and_format_by_extension() {
     assert_eq!(MeshFormat::from_path("a/b.step".as_ref()), None);
     assert_eq!(MeshFormat::from_path("a/stl".as_ref()), None);
 }
+
+#[test]
+fn reading_with_weld_equals_welding_the_soup() {
+    let mesh = octahedron(0.05);
+    let mut bytes = stl_bytes(&mesh, &WriteOptions::default());
+    // Turn one 0.0 into -0.0: the same point.
+    let zero_at = (0..9)
+        .map(|k| 84 + 12 + 4 * k)
+        .find(|&o| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) == 0.0);
+    let o = zero_at.expect("the octahedron has zero coordinates");
+    bytes[o..o + 4].copy_from_slice(&(-0.0f32).to_le_bytes());
+    let welded = read_mesh(&bytes[..], MeshFormat::Stl, &ReadOptions::default()).expect("read");
+    let mut soup = read_mesh(
+        &bytes[..],
+        MeshFormat::Stl,
+        &ReadOptions::default().with_weld(false),
+    )
+    .expect("read");
+    rosi_core::mesh::repair::weld(&mut soup, &rosi_core::mesh::repair::WeldOptions::default());
+    rosi_core::mesh::repair::remove_unreferenced_vertices(&mut soup);
+    assert_eq!(welded.vertex_count(), 6);
+    assert_eq!(soup.vertex_count(), 6);
+    assert_same_triangles(&welded, &soup, 0.0);
+    assert_eq!(welded.faces(), soup.faces());
+}
+
+#[test]
+fn corners_a_hair_apart_are_merged_by_the_tolerance_weld() {
+    // Two triangles sharing an edge whose copies differ in the last f32 bit.
+    let mut bytes = vec![b' '; 80];
+    bytes.extend_from_slice(&2u32.to_le_bytes());
+    let tri = |bytes: &mut Vec<u8>, c: [[f32; 3]; 3]| {
+        bytes.extend_from_slice(&[0; 12]);
+        for p in c {
+            for x in p {
+                bytes.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        bytes.extend_from_slice(&[0, 0]);
+    };
+    let hair = f32::from_bits(100.0f32.to_bits() + 1);
+    tri(
+        &mut bytes,
+        [[0.0, 0.0, 0.0], [100.0, 0.0, 0.0], [0.0, 100.0, 0.0]],
+    );
+    tri(
+        &mut bytes,
+        [[hair, 0.0, 0.0], [100.0, 100.0, 0.0], [0.0, hair, 0.0]],
+    );
+    let m = read_mesh(&bytes[..], MeshFormat::Stl, &ReadOptions::default()).expect("read");
+    let used: std::collections::BTreeSet<u32> = m.faces().iter().flatten().map(|v| v.0).collect();
+    assert_eq!(used.len(), 4, "6 corners, 4 distinct points");
+}
