@@ -7,6 +7,7 @@ use rosi_core::math::{Point3, Vector3};
 use rosi_core::mesh::TriMesh;
 use rosi_robot::{RobotModel, RobotModelId};
 
+use crate::render::{mesh_svg, RenderOptions, View};
 use crate::report::Report;
 
 /// The horizontal reach of the wrist centre from axis 1 (m): a1 + c2 + √(a2² + c3²).
@@ -192,6 +193,23 @@ pub fn report_figures(
     h.push_str(
         "<figcaption>The cell from above: robots, table and workpiece.</figcaption></figure>\n",
     );
+    for (view, caption) in [
+        (
+            View::Iso,
+            "The workpiece as planned, coloured by CAD face (feature edges dark).",
+        ),
+        (View::Top, "The workpiece from above."),
+    ] {
+        let opts = RenderOptions {
+            width: 520,
+            height: 400,
+            view,
+            ..Default::default()
+        };
+        h.push_str("<figure>");
+        h.push_str(&mesh_svg(world, &opts));
+        let _ = writeln!(h, "<figcaption>{caption}</figcaption></figure>");
+    }
     h
 }
 
