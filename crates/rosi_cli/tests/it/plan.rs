@@ -2,12 +2,19 @@
 
 use crate::util::TestDir;
 
-const OUT_FILES: [&str; 4] = ["project.toml", "report.json", "report.html", "workpiece.stl"];
+const OUT_FILES: [&str; 4] = [
+    "project.toml",
+    "report.json",
+    "report.html",
+    "workpiece.stl",
+];
 
 #[test]
 fn demo_writes_the_output_folder_and_reports_missing_stages() {
     let t = TestDir::new();
-    let r = t.run(&["demo", "--out", "d", "--reproducible"]).expect_code(0);
+    let r = t
+        .run(&["demo", "--out", "d", "--reproducible"])
+        .expect_code(0);
     assert!(r.stdout.contains("results in d"), "{}", r.stdout);
     assert!(r.stderr.contains("MISSING"), "{}", r.stderr);
     for f in OUT_FILES {
@@ -19,9 +26,16 @@ fn demo_writes_the_output_folder_and_reports_missing_stages() {
     assert_eq!(rep["robots"][1]["model"], "IRB2400_16");
     assert_eq!(rep["robots"][1]["role"], "dry");
     assert_eq!(rep["tasks"][0]["tool_radius_mm"], 50.0);
-    let missing: Vec<&str> =
-        rep["missing_stages"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    assert!(missing.contains(&"segment") && missing.contains(&"export"), "{missing:?}");
+    let missing: Vec<&str> = rep["missing_stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(
+        missing.contains(&"segment") && missing.contains(&"export"),
+        "{missing:?}"
+    );
     assert!(!missing.contains(&"load"));
     // No RAPID is invented.
     assert!(!t.join("d/T_ROB1").exists());
@@ -40,21 +54,38 @@ fn demo_writes_the_output_folder_and_reports_missing_stages() {
 #[test]
 fn reproducible_runs_are_byte_identical_and_the_written_project_reproduces_them() {
     let t = TestDir::new();
-    t.run(&["demo", "--out", "a", "--reproducible"]).expect_code(0);
-    t.run(&["demo", "--out", "b", "--reproducible"]).expect_code(0);
+    t.run(&["demo", "--out", "a", "--reproducible"])
+        .expect_code(0);
+    t.run(&["demo", "--out", "b", "--reproducible"])
+        .expect_code(0);
     for f in OUT_FILES {
-        assert!(t.read(&format!("a/{f}")) == t.read(&format!("b/{f}")), "{f} differs");
+        assert!(
+            t.read(&format!("a/{f}")) == t.read(&format!("b/{f}")),
+            "{f} differs"
+        );
     }
-    t.run(&["plan", "--project", "a/project.toml", "--out", "c", "--reproducible"]).expect_code(0);
+    t.run(&[
+        "plan",
+        "--project",
+        "a/project.toml",
+        "--out",
+        "c",
+        "--reproducible",
+    ])
+    .expect_code(0);
     for f in OUT_FILES {
-        assert!(t.read(&format!("a/{f}")) == t.read(&format!("c/{f}")), "{f} differs after re-planning");
+        assert!(
+            t.read(&format!("a/{f}")) == t.read(&format!("c/{f}")),
+            "{f} differs after re-planning"
+        );
     }
 }
 
 #[test]
 fn plan_a_mesh_file_from_shape() {
     let t = TestDir::new();
-    t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.stl"]).expect_code(0);
+    t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.stl"])
+        .expect_code(0);
     let r = t.run(&["plan", "--workpiece", "cube.stl"]).expect_code(0);
     assert!(r.stdout.contains("200 × 200 × 200 mm"), "{}", r.stdout);
     let rep = t.json("out/cube/report.json");
@@ -106,14 +137,22 @@ fn new_never_overwrites_without_force() {
     t.run(&["new", "p.toml", "--force"]).expect_code(0);
     assert_eq!(t.read("p.toml"), before);
     // The default project plans.
-    t.run(&["plan", "--project", "p.toml", "--out", "o"]).expect_code(0);
+    t.run(&["plan", "--project", "p.toml", "--out", "o"])
+        .expect_code(0);
 }
 
 #[test]
 fn shape_list_names_every_shape() {
     let t = TestDir::new();
     let r = t.run(&["shape", "--list"]).expect_code(0);
-    for n in ["demonstrator", "cube", "torus", "hood", "bowl", "plate-holes"] {
+    for n in [
+        "demonstrator",
+        "cube",
+        "torus",
+        "hood",
+        "bowl",
+        "plate-holes",
+    ] {
         assert!(r.stdout.contains(n), "{n}: {}", r.stdout);
     }
 }
@@ -121,7 +160,8 @@ fn shape_list_names_every_shape() {
 #[test]
 fn mesh_stats_of_a_cube() {
     let t = TestDir::new();
-    t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.ply"]).expect_code(0);
+    t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.ply"])
+        .expect_code(0);
     let r = t.run(&["mesh-stats", "cube.ply", "--json"]).expect_code(0);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(v["triangles"], 1200);
@@ -131,7 +171,9 @@ fn mesh_stats_of_a_cube() {
     assert!((v["area_mm2"].as_f64().unwrap() - 240_000.0).abs() < 1e-3);
     assert!((v["signed_volume_mm3"].as_f64().unwrap() - 8.0e6).abs() < 1.0);
     // In metres the same file is 1000 × larger.
-    let r = t.run(&["mesh-stats", "cube.ply", "--units", "m", "--json"]).expect_code(0);
+    let r = t
+        .run(&["mesh-stats", "cube.ply", "--units", "m", "--json"])
+        .expect_code(0);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert!((v["size_mm"][0].as_f64().unwrap() - 200_000.0).abs() < 1e-3);
     let r = t.run(&["mesh-stats", "cube.ply"]).expect_code(0);
