@@ -366,3 +366,137 @@ fn finish(
         warnings,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ffi::{OcctFace, OcctOutput};
+
+    /// One meshed square face (10 mm) and one face without triangles.
+    fn output() -> OcctOutput {
+        let face = OcctFace {
+            surface_type: 0,
+            reversed: 0,
+            meshed: 1,
+            component: 0,
+            area_mm2: 100.0,
+        };
+        OcctOutput {
+            faces: vec![
+                face,
+                OcctFace {
+                    meshed: 0,
+                    surface_type: 6,
+                    area_mm2: 5.0,
+                    ..face
+                },
+            ],
+            xyz: vec![
+                0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 10.0, 10.0, 0.0, 0.0, 10.0, 0.0,
+            ],
+            normals: [0.0, 0.0, 1.0].repeat(4),
+            abc: vec![0, 1, 2, 0, 2, 3],
+            tri_face: vec![0, 0],
+            ..OcctOutput::default()
+        }
+    }
+
+    fn run(out: &OcctOutput, allow_partial: bool) -> Result<CadImport, CadError> {
+        let opts = CadImportOptions {
+            allow_partial,
+            ..CadImportOptions::default()
+        };
+        finish(
+            Path::new("x.step"),
+            CadFormat::Step,
+            out,
+            &opts,
+            Warnings::new(),
+        )
+    }
+
+    #[test]
+    fn failed_faces_need_allow_partial() {
+        let out = output();
+        match run(&out, false) {
+            Err(CadError::FacesFailed {
+                failed,
+                total_faces,
+                ..
+            }) => {
+                assert_eq!(total_faces, 2);
+                assert_eq!(failed.len(), 1);
+                assert_eq!(failed[0].face, CadFaceId(1));
+                assert_eq!(failed[0].surface_type, SurfaceType::BSpline);
+            }
+            other => panic!("{other:?}"),
+        }
+        let cad = run(&out, true).expect("partial");
+        assert_eq!(cad.mesh.face_count(), 2);
+        assert_eq!(cad.report.failures.len(), 1);
+        assert!(cad
+            .warnings
+            .items()
+            .iter()
+            .any(|w| w.code == "face-not-meshed"));
+        assert!((cad.mesh.area() - 1e-4).abs() < 1e-12, "mm → m²");
+    }
+
+    #[test]
+    fn nothing_meshed_is_an_error_even_when_partial() {
+        let mut out = output();
+        out.faces[0].meshed = 0;
+        out.abc.clear();
+        out.tri_face.clear();
+        assert!(matches!(run(&out, true), Err(CadError::FacesFailed { .. })));
+    }
+
+    #[test]
+    fn bridge_statuses_map_to_errors() {
+        for (status, check) in [
+            (
+                2,
+                (|e: &CadError| matches!(e, CadError::Parse { .. })) as fn(&CadError) -> bool,
+            ),
+            (3, |e| matches!(e, CadError::NoShape { .. })),
+            (4, |e| matches!(e, CadError::NoShape { .. })),
+            (5, |e| matches!(e, CadError::NoFaces { .. })),
+            (6, |e| matches!(e, CadError::Occt { .. })),
+            (42, |e| matches!(e, CadError::Internal { .. })),
+        ] {
+            let out = OcctOutput {
+                status,
+                error: "what OCCT said".into(),
+                ..OcctOutput::default()
+            };
+            let e = run(&out, false).expect_err("error");
+            assert!(check(&e), "status {status}: {e:?}");
+            let msg = e.to_string();
+            assert!(msg.contains("x.step"), "{msg}");
+            if status != 42 {
+                assert!(msg.contains("what OCCT said"), "{msg}");
+            }
+        }
+    }
+
+    #[test]
+    fn inconsistent_bridge_output_is_internal() {
+        let mut out = output();
+        out.abc[1] = 100;
+        assert!(matches!(run(&out, true), Err(CadError::Internal { .. })));
+    }
+
+    #[test]
+    fn sniffing() {
+        assert_eq!(
+            CadFormat::sniff(b"ISO-10303-21;\nHEADER;"),
+            Some(CadFormat::Step)
+        );
+        let iges = format!("{:<72}S      1\n", "a comment");
+        assert_eq!(CadFormat::sniff(iges.as_bytes()), Some(CadFormat::Iges));
+        assert_eq!(CadFormat::sniff(b"solid x"), None);
+        assert_eq!(CadFormat::from_extension("STP"), Some(CadFormat::Step));
+        assert_eq!(CadFormat::from_extension("IGS"), Some(CadFormat::Iges));
+        assert_eq!(CadFormat::from_extension("stl"), None);
+    }
+}
