@@ -6,6 +6,8 @@
 pub const DEMONSTRATOR_DIAMETER: f64 = 0.400;
 /// Demonstrator: thickness of the disc (height of the cylindrical rim).
 pub const DEMONSTRATOR_DISC_THICKNESS: f64 = 0.035;
+/// Demonstrator: radius of the rounded outer top edge of the disc (the bottom edge is sharp).
+pub const DEMONSTRATOR_EDGE_RADIUS: f64 = 0.005;
 /// Demonstrator: base diameter of the dome (a spherical cap on top of the disc).
 pub const DEMONSTRATOR_DOME_DIAMETER: f64 = 0.240;
 /// Demonstrator: height of the dome above the top of the disc.

@@ -19,9 +19,9 @@ pub const MAX_TARGET_TRIANGLES: usize = 20_000_000;
 #[serde(rename_all = "kebab-case")]
 #[non_exhaustive]
 pub enum ShapeKind {
-    /// A disc of 400 mm diameter and 35 mm thickness with a spherical dome (Ø 240 mm, 100 mm
-    /// high) on top, like the original RoSi3D "UFO" cast part. Closed. CAD faces: 0 bottom,
-    /// 1 rim, 2 top of the disc, 3 dome.
+    /// A disc of 400 mm diameter and 35 mm thickness, its outer top edge rounded (R 5 mm), with
+    /// a spherical dome (Ø 240 mm, 100 mm high) on top, like the original RoSi3D "UFO" cast
+    /// part. Closed. CAD faces: 0 bottom, 1 rim, 2 rounded edge, 3 top of the disc, 4 dome.
     Demonstrator,
     /// A 200 mm cube. Closed. CAD faces: 0 −x, 1 +x, 2 −y, 3 +y, 4 bottom, 5 top.
     Cube,
@@ -67,7 +67,7 @@ impl ShapeKind {
     pub fn description(self) -> &'static str {
         match self {
             ShapeKind::Demonstrator => {
-                "disc Ø 400 × 35 mm with a dome Ø 240 × 100 mm on top (the RoSi3D \"UFO\"), closed"
+                "disc Ø 400 × 35 mm, rounded top edge, dome Ø 240 × 100 mm on top (the RoSi3D \"UFO\"), closed"
             }
             ShapeKind::Cube => "cube 200 mm, closed",
             ShapeKind::Torus => "torus lying flat, major radius 150 mm, minor radius 50 mm, closed",

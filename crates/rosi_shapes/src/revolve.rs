@@ -48,7 +48,7 @@ impl Seg {
         }
     }
 
-    /// The fewest subdivisions: arcs turn by at most 45° per step.
+    /// The fewest subdivisions: arcs turn by at most 90° per step.
     fn min_steps(&self) -> u32 {
         match *self {
             Seg::Line { .. } => 1,
@@ -56,9 +56,9 @@ impl Seg {
                 #[expect(
                     clippy::cast_possible_truncation,
                     clippy::cast_sign_loss,
-                    reason = "≤ 8"
+                    reason = "≤ 4"
                 )]
-                let k = ((a1 - a0).abs() / (PI / 4.0)).ceil() as u32;
+                let k = ((a1 - a0).abs() / (PI / 2.0)).ceil() as u32;
                 k.max(1)
             }
         }

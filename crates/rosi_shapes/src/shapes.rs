@@ -18,37 +18,33 @@ fn revolved(profile: &Profile, target: usize) -> TriMesh {
     profile.build(h)
 }
 
-/// CAD faces: 0 bottom, 1 rim, 2 top of the disc, 3 dome.
+/// CAD faces: 0 bottom, 1 rim, 2 rounded top edge, 3 top of the disc, 4 dome.
 pub(crate) fn demonstrator(target: usize) -> TriMesh {
     let r = dims::DEMONSTRATOR_DIAMETER / 2.0;
     let t = dims::DEMONSTRATOR_DISC_THICKNESS;
+    let f = dims::DEMONSTRATOR_EDGE_RADIUS;
     let a = dims::DEMONSTRATOR_DOME_DIAMETER / 2.0;
     let hd = dims::DEMONSTRATOR_DOME_HEIGHT;
     let rho = cap_sphere_radius(a, hd);
     let zc = t + hd - rho;
+    let line = |a: [f64; 2], b: [f64; 2], cad: u32| Piece {
+        seg: Seg::Line { a, b },
+        cad,
+    };
     let profile = Profile {
         pieces: vec![
+            line([0.0, 0.0], [r, 0.0], 0),
+            line([r, 0.0], [r, t - f], 1),
             Piece {
-                seg: Seg::Line {
-                    a: [0.0, 0.0],
-                    b: [r, 0.0],
-                },
-                cad: 0,
-            },
-            Piece {
-                seg: Seg::Line {
-                    a: [r, 0.0],
-                    b: [r, t],
-                },
-                cad: 1,
-            },
-            Piece {
-                seg: Seg::Line {
-                    a: [r, t],
-                    b: [a, t],
+                seg: Seg::Arc {
+                    c: [r - f, t - f],
+                    r: f,
+                    a0: 0.0,
+                    a1: FRAC_PI_2,
                 },
                 cad: 2,
             },
+            line([r - f, t], [a, t], 3),
             Piece {
                 seg: Seg::Arc {
                     c: [0.0, zc],
@@ -56,7 +52,7 @@ pub(crate) fn demonstrator(target: usize) -> TriMesh {
                     a0: (t - zc).atan2(a),
                     a1: FRAC_PI_2,
                 },
-                cad: 3,
+                cad: 4,
             },
         ],
         closed: false,

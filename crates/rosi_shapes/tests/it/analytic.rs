@@ -46,11 +46,16 @@ pub fn area(kind: ShapeKind) -> f64 {
     match kind {
         ShapeKind::Demonstrator => {
             let r = DEMONSTRATOR_DIAMETER / 2.0;
+            let t = DEMONSTRATOR_DISC_THICKNESS;
+            let f = DEMONSTRATOR_EDGE_RADIUS;
             let a = DEMONSTRATOR_DOME_DIAMETER / 2.0;
             let rho = cap_radius(a, DEMONSTRATOR_DOME_HEIGHT);
+            // Pappus for the quarter-circle edge: arc length × path of its centroid.
+            let fillet = 2.0 * PI * (r - f + 2.0 * f / PI) * (PI * f / 2.0);
             PI * r * r
-                + 2.0 * PI * r * DEMONSTRATOR_DISC_THICKNESS
-                + PI * (r * r - a * a)
+                + 2.0 * PI * r * (t - f)
+                + fillet
+                + PI * ((r - f).powi(2) - a * a)
                 + 2.0 * PI * rho * DEMONSTRATOR_DOME_HEIGHT
         }
         ShapeKind::Cube => 6.0 * CUBE_EDGE * CUBE_EDGE,
@@ -78,9 +83,13 @@ pub fn volume(kind: ShapeKind) -> f64 {
     match kind {
         ShapeKind::Demonstrator => {
             let r = DEMONSTRATOR_DIAMETER / 2.0;
+            let f = DEMONSTRATOR_EDGE_RADIUS;
             let a = DEMONSTRATOR_DOME_DIAMETER / 2.0;
             let rho = cap_radius(a, DEMONSTRATOR_DOME_HEIGHT);
-            PI * r * r * DEMONSTRATOR_DISC_THICKNESS + cap_volume(rho, DEMONSTRATOR_DOME_HEIGHT)
+            // The rounding removes (square corner − quarter disc) revolved (first moments).
+            let moment = f * f * (r - f / 2.0) - PI * f * f / 4.0 * (r - f + 4.0 * f / (3.0 * PI));
+            PI * r * r * DEMONSTRATOR_DISC_THICKNESS - 2.0 * PI * moment
+                + cap_volume(rho, DEMONSTRATOR_DOME_HEIGHT)
         }
         ShapeKind::Cube => CUBE_EDGE.powi(3),
         ShapeKind::Torus => 2.0 * PI * PI * TORUS_MAJOR_RADIUS * TORUS_MINOR_RADIUS.powi(2),

@@ -172,36 +172,104 @@ fn hood_normals_point_up() {
 
 #[test]
 fn cad_faces_and_feature_edges() {
-    // (kind, CAD faces, feature-edge loops' expected presence)
-    let expect = [
-        (ShapeKind::Demonstrator, 4, true),
-        (ShapeKind::Cube, 6, true),
-        (ShapeKind::Torus, 1, false),
-        (ShapeKind::Hood, 1, false),
-        (ShapeKind::Bowl, 3, true),
-        (ShapeKind::PlateHoles, 11, true),
+    // (kind, number of CAD faces, the CAD face pairs that meet at a sharp crease; all other
+    // CAD borders are tangent-continuous)
+    let expect: [(ShapeKind, u32, &[(u32, u32)]); 6] = [
+        (ShapeKind::Demonstrator, 5, &[(0, 1), (3, 4)]),
+        (
+            ShapeKind::Cube,
+            6,
+            &[
+                (0, 2),
+                (0, 3),
+                (0, 4),
+                (0, 5),
+                (1, 2),
+                (1, 3),
+                (1, 4),
+                (1, 5),
+                (2, 4),
+                (2, 5),
+                (3, 4),
+                (3, 5),
+            ],
+        ),
+        (ShapeKind::Torus, 1, &[]),
+        (ShapeKind::Hood, 1, &[]),
+        (ShapeKind::Bowl, 3, &[(0, 1), (1, 2)]),
+        (
+            ShapeKind::PlateHoles,
+            11,
+            &[
+                (0, 2),
+                (0, 3),
+                (0, 4),
+                (0, 5),
+                (0, 6),
+                (0, 7),
+                (0, 8),
+                (0, 9),
+                (0, 10),
+                (1, 2),
+                (1, 3),
+                (1, 4),
+                (1, 5),
+                (1, 6),
+                (1, 7),
+                (1, 8),
+                (1, 9),
+                (1, 10),
+                (2, 3),
+                (3, 4),
+                (4, 5),
+                (2, 5),
+            ],
+        ),
     ];
-    for (kind, cad_count, has_features) in expect {
-        let m = shape(kind, 5_000);
-        let cad = m.cad_faces().expect("CAD face ids are set");
-        let mut ids: Vec<u32> = cad.iter().map(|c| c.0).collect();
-        ids.sort_unstable();
-        ids.dedup();
-        assert_eq!(ids, (0..cad_count).collect::<Vec<_>>(), "{kind}");
-        assert_eq!(!m.feature_edges().is_empty(), has_features, "{kind}");
-        // Feature edges are exactly the edges between faces of different CAD faces, except
-        // the plate's and cube's vertical box corners, which also separate two CAD faces.
-        let mut edge_cads: BTreeMap<(u32, u32), Vec<u32>> = BTreeMap::new();
-        for (f, c) in m.faces().iter().zip(cad) {
-            for i in 0..3 {
-                let (u, v) = (f[i].0, f[(i + 1) % 3].0);
-                edge_cads.entry((u.min(v), u.max(v))).or_default().push(c.0);
+    for (kind, cad_count, creases) in expect {
+        for t in [500, 5_000] {
+            let m = shape(kind, t);
+            let cad = m.cad_faces().expect("CAD face ids are set");
+            let mut ids: Vec<u32> = cad.iter().map(|c| c.0).collect();
+            ids.sort_unstable();
+            ids.dedup();
+            assert_eq!(ids, (0..cad_count).collect::<Vec<_>>(), "{kind}");
+            assert_eq!(m.feature_edges().is_empty(), creases.is_empty(), "{kind}");
+            let mut edge_cads: BTreeMap<(u32, u32), Vec<u32>> = BTreeMap::new();
+            for (f, c) in m.faces().iter().zip(cad) {
+                for i in 0..3 {
+                    let (u, v) = (f[i].0, f[(i + 1) % 3].0);
+                    edge_cads.entry((u.min(v), u.max(v))).or_default().push(c.0);
+                }
             }
-        }
-        for ((u, v), cs) in &edge_cads {
-            let border = cs.len() == 2 && cs[0] != cs[1];
-            let feature = m.is_feature_edge(rosi_core::VertexId(*u), rosi_core::VertexId(*v));
-            assert_eq!(border, feature, "{kind}: edge {u}-{v} CAD faces {cs:?}");
+            let mut seen = Vec::new();
+            for ((u, v), cs) in &edge_cads {
+                let pair = (cs[0].min(cs[cs.len() - 1]), cs[0].max(cs[cs.len() - 1]));
+                let crease = cs.len() == 2 && creases.contains(&pair);
+                let feature = m.is_feature_edge(rosi_core::VertexId(*u), rosi_core::VertexId(*v));
+                assert_eq!(
+                    crease, feature,
+                    "{kind} at {t}: edge {u}-{v} CAD faces {cs:?}"
+                );
+                if crease {
+                    seen.push(pair);
+                }
+            }
+            seen.sort_unstable();
+            seen.dedup();
+            let mut want = creases.to_vec();
+            want.sort_unstable();
+            assert_eq!(
+                seen, want,
+                "{kind} at {t}: every crease is marked somewhere"
+            );
+            // Every marked feature edge is an edge of the mesh.
+            assert!(
+                m.feature_edges()
+                    .iter()
+                    .all(|e| edge_cads.contains_key(&(e.a.0, e.b.0))),
+                "{kind}"
+            );
         }
     }
 }
