@@ -170,11 +170,14 @@ fn hood_normals_point_up() {
     }
 }
 
+/// A shape, its number of CAD faces and the CAD face pairs that meet at a sharp crease.
+type Creases = (ShapeKind, u32, &'static [(u32, u32)]);
+
 #[test]
 fn cad_faces_and_feature_edges() {
     // (kind, number of CAD faces, the CAD face pairs that meet at a sharp crease; all other
     // CAD borders are tangent-continuous)
-    let expect: [(ShapeKind, u32, &[(u32, u32)]); 6] = [
+    let expect: [Creases; 6] = [
         (ShapeKind::Demonstrator, 5, &[(0, 1), (3, 4)]),
         (
             ShapeKind::Cube,
