@@ -12,5 +12,5 @@ pub use confdata::{quadrant, ConfData};
 pub use error::{IkError, ModelError};
 pub use ik::{find_conf, IkOptions, IkSolution, IkSolutions, Singularity, MAX_IK_SOLUTIONS};
 pub use joints::{AxisRange, CoupledLimit, JointLimits, Joints};
-pub use links::{LinkCollider, LinkId, LinkPoses, LinkShape};
+pub use links::{LinkCollider, LinkId, LinkPoses, LinkShape, PlacedCollider};
 pub use model::{OpwParams, RobotModel, RobotModelId, DEFAULT_CLEARANCE_M, HOME_DEG};

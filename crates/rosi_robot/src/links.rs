@@ -106,6 +106,18 @@ impl LinkPoses {
     }
 }
 
+/// A collider placed in a frame: the link's pose and its shape grown by the model's clearance.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlacedCollider {
+    /// The link carrying the shape.
+    pub link: LinkId,
+    /// The link frame (in the base frame, or the world for [`RobotModel::placed_colliders`]
+    /// with a base pose).
+    pub pose: Pose,
+    /// The shape in the link frame, inflated by [`RobotModel::clearance_m`].
+    pub shape: LinkShape,
+}
+
 type Row = (LinkId, [f64; 3], [f64; 3], [f64; 3], [f64; 3], f64);
 
 /// (link, aabb min, aabb max, capsule p0, capsule p1, radius) in mm, from robots.md §4.
@@ -245,6 +257,42 @@ impl RobotModel {
         }
         lp.tool0 = base * lp.tool0;
         lp
+    }
+}
+
+impl RobotModel {
+    /// Every collider of the arm placed for `joints`, in the frame of `base` (pass
+    /// `Pose::identity()` for the robot base frame), each shape grown by the clearance margin.
+    ///
+    /// # Examples
+    /// ```
+    /// use rosi_core::math::Pose;
+    /// use rosi_robot::{LinkShape, RobotModel};
+    /// let m = RobotModel::irb6620().with_clearance(0.1)?;
+    /// let placed = m.placed_colliders(&Pose::identity(), &m.home());
+    /// assert_eq!(placed.len(), m.link_colliders().len());
+    /// if let LinkShape::Capsule { radius, .. } = placed[6].shape {
+    ///     assert!((radius - 0.201).abs() < 1e-12); // flange disc 101 mm + 100 mm clearance
+    /// }
+    /// # Ok::<(), rosi_robot::ModelError>(())
+    /// ```
+    #[must_use]
+    pub fn placed_colliders(
+        &self,
+        base: &Pose,
+        joints: &Joints,
+    ) -> arrayvec::ArrayVec<PlacedCollider, 8> {
+        let lp = self.link_poses_world(base, joints);
+        self.colliders
+            .iter()
+            .filter_map(|c| {
+                lp.get(c.link).map(|pose| PlacedCollider {
+                    link: c.link,
+                    pose: *pose,
+                    shape: c.shape.inflated(self.clearance_m),
+                })
+            })
+            .collect()
     }
 }
 

@@ -216,3 +216,87 @@ fn shoulder_singular_pose_is_flagged() {
         assert!(dp < 1e-9 && dr < 1e-9);
     }
 }
+
+proptest! {
+    #![proptest_config(config(1500))]
+
+    /// Near the wrist singularity (|A5| from 1e-11 to 1e-3 rad): every solution is still exact,
+    /// finite and flagged, and one solution is the original up to the ill-conditioned A4/A6
+    /// split (their sum is kept).
+    #[test]
+    fn near_wrist_singularity_stays_exact(
+        id in model_strategy(),
+        u in unit6(),
+        log_a5 in -11.0f64..-3.0,
+        neg in any::<bool>(),
+    ) {
+        let m = RobotModel::from_id(id);
+        let mut q = in_limits(&m, &u);
+        q.0[4] = if neg { -(10f64.powf(log_a5)) } else { 10f64.powf(log_a5) };
+        prop_assume!(coupled_ok(&m, &q));
+        let pose = m.forward(&q);
+        let sols = m.inverse(&pose).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        for s in &sols {
+            prop_assert!(s.joints.is_finite());
+            let (dp, dr) = pose_error(m.link_poses(&s.joints).tool0(), &pose);
+            prop_assert!(dp < 1e-9 && dr < 1e-9, "{id}: {dp} {dr}");
+        }
+        let close = sols.iter().find(|s| {
+            let a = s.joints.0;
+            wrapped_diff(&[a[0], a[1], a[2], a[3] + a[5], 0.0, 0.0], &[q.0[0], q.0[1], q.0[2], q.0[3] + q.0[5], 0.0, 0.0]) < 1e-7
+                && (a[4] - q.0[4]).abs() < 1e-7
+        });
+        prop_assert!(close.is_some_and(|s| s.singularity.wrist), "{id}: {:?}", q.to_degrees());
+    }
+}
+
+#[test]
+fn axis1_at_plus_minus_180_gives_both_turns() {
+    let m = RobotModel::irb2400_16();
+    let q = Joints::from_degrees([180.0, 10.0, 20.0, 30.0, 40.0, 50.0]);
+    let sols = m.inverse(&m.forward(&q)).unwrap();
+    let mut q2 = q;
+    q2.0[0] = -std::f64::consts::PI;
+    assert!(sols.iter().any(|s| s.joints.max_abs_diff(&q) < 1e-9));
+    assert!(sols.iter().any(|s| s.joints.max_abs_diff(&q2) < 1e-9));
+}
+
+#[test]
+fn axis6_turn_variants_on_the_2400() {
+    // A6 ±400°: a 10° flange angle also appears as −350° and 370°.
+    let m = RobotModel::irb2400_16();
+    let q = Joints::from_degrees([0.0, 10.0, 20.0, 30.0, 40.0, 10.0]);
+    let sols = m.inverse(&m.forward(&q)).unwrap();
+    for a6 in [-350.0f64, 10.0, 370.0] {
+        let mut v = q;
+        v.0[5] = a6.to_radians();
+        let s = sols
+            .iter()
+            .find(|s| s.joints.max_abs_diff(&v) < 1e-9)
+            .unwrap();
+        assert_eq!(s.conf.cf6, rosi_robot::quadrant(a6.to_radians()));
+    }
+}
+
+#[test]
+fn solution_order_follows_cfx_then_turns() {
+    let m = RobotModel::irb6620();
+    let sols = m
+        .inverse(&m.forward(&Joints::from_degrees([20.0, 10.0, -30.0, 40.0, 50.0, 60.0])))
+        .unwrap();
+    for w in sols.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        assert!(a.conf.cfx <= b.conf.cfx, "{:?} {:?}", a.conf, b.conf);
+        if a.conf.cfx == b.conf.cfx {
+            let lex = a
+                .joints
+                .0
+                .iter()
+                .zip(b.joints.0.iter())
+                .find(|(x, y)| x != y)
+                .map(|(x, y)| x < y);
+            assert_eq!(lex, Some(true), "{:?} {:?}", a.joints, b.joints);
+        }
+    }
+    assert!(sols.len() >= 4);
+}
