@@ -326,11 +326,6 @@ impl RobotModel {
                 let rr = if back { -s } else { s };
                 wrap(phi_wc - o.b.atan2(rr))
             };
-            let v1 = turns(t1, &lim[0], tol);
-            if v1.is_empty() {
-                fail.axis(0, t1, &lim[0]);
-                continue;
-            }
             let (s1, c1) = t1.sin_cos();
             let rproj = wc.x * c1 + wc.y * s1;
             let dx = rproj - o.a1;
@@ -343,6 +338,12 @@ impl RobotModel {
             }
             if d < kmin - opts.reach_tol_m {
                 fail.reach = Some(fail.reach.map_or(kmin - d, |e: f64| e.min(kmin - d)));
+                continue;
+            }
+            // Reachable: now the axis-1 limit decides.
+            let v1 = turns(t1, &lim[0], tol);
+            if v1.is_empty() {
+                fail.axis(0, t1, &lim[0]);
                 continue;
             }
             let den = 2.0 * c2l * k;

@@ -153,3 +153,12 @@ fn errors_explain_themselves() {
         "out of reach: the wrist centre is 123.400 mm outside the workspace"
     );
 }
+
+#[test]
+fn far_pose_behind_the_robot_is_out_of_reach_not_a_joint_limit() {
+    // 3 m behind the IRB 4400: the rear shoulder branch would need A1 = 180° (outside ±165°),
+    // but the real reason is the reach.
+    let m = RobotModel::irb4400_60();
+    let p = rosi_core::math::Pose::translation(-3.0, 0.0, 1.0);
+    assert!(matches!(m.inverse(&p), Err(IkError::OutOfReach { .. })));
+}
