@@ -119,7 +119,12 @@ fn main() {
         .flag_if_supported("-std=c++17")
         .flag_if_supported("-Wno-deprecated-declarations")
         .flag_if_supported("-Wno-unused-parameter")
-        .compile("rosi_occt");
+        .try_compile("rosi_occt")
+        .unwrap_or_else(|e| {
+            fail(&format!(
+                "compiling the C++ bridge cpp/rosi_occt.cpp failed: {e}"
+            ))
+        });
 
     if let Some(lib) = lib {
         println!("cargo:rustc-link-search=native={}", lib.display());

@@ -282,3 +282,20 @@ fn invalid_options() {
         Err(CadError::InvalidOptions(_))
     ));
 }
+
+#[test]
+fn default_worker_is_found_next_to_the_test_binary() {
+    if std::env::var_os(rosi_cad::WORKER_ENV).is_some() {
+        return; // the developer chose a worker; the lookup below would not be exercised
+    }
+    // Test binaries live in target/*/deps, the worker one folder up.
+    let w = rosi_cad::find_worker().expect("worker found");
+    let want = std::fs::canonicalize(env!("CARGO_BIN_EXE_rosi3d-cad-worker")).expect("canonical");
+    assert_eq!(std::fs::canonicalize(&w.program).expect("canonical"), want);
+    let Some(src) = sample("rounded_cube_igesio.igs") else {
+        return;
+    };
+    let cad =
+        import_path(&src, &CadImportOptions::default()).expect("import with the default worker");
+    assert_eq!(cad.report.solids, 1);
+}

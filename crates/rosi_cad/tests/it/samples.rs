@@ -1,7 +1,7 @@
 //! Every sample file imports: area, orientation, volume, components, placements.
 
 use rosi_cad::{import_path, CadFormat, CadImport, SurfaceType};
-use rosi_core::mesh::TriMesh;
+use rosi_core::mesh::{Topology, TriMesh};
 use rosi_core::CadFaceId;
 
 use crate::util::{opts, sample};
@@ -149,7 +149,43 @@ fn check(e: &Expect, cad: &CadImport) {
             e.file
         );
     }
-    // One connected component per connected B-rep shell.
+    // Closed solids mesh watertight and consistently wound: every edge is used exactly once in
+    // each direction.
+    if e.volume_mm3.is_some() {
+        let topo = Topology::build(m);
+        assert!(
+            topo.boundary_edges().is_empty(),
+            "{}: {} boundary edges",
+            e.file,
+            topo.boundary_edges().len()
+        );
+        assert!(
+            topo.non_manifold_edges().is_empty(),
+            "{}: non-manifold edges",
+            e.file
+        );
+        let mut directed: Vec<(u32, u32)> = m
+            .faces()
+            .iter()
+            .flat_map(|f| [(f[0].0, f[1].0), (f[1].0, f[2].0), (f[2].0, f[0].0)])
+            .collect();
+        directed.sort_unstable();
+        let before = directed.len();
+        directed.dedup();
+        assert_eq!(
+            directed.len(),
+            before,
+            "{}: an edge is used twice in the same direction",
+            e.file
+        );
+    }
+    // One connected component per connected B-rep shell (edge-connected, by rosi_core too).
+    assert_eq!(
+        Topology::build(m).components().1,
+        e.components,
+        "{}: topology components",
+        e.file
+    );
     assert_eq!(
         r.brep_components, e.components,
         "{}: B-rep components",
