@@ -26,6 +26,15 @@ impl Frame {
     }
 }
 
+/// `sin`/`cos` of the serial arm angles θ1, θ2 and θ2 + θ3.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ArmTrig {
+    pub(crate) s1: f64,
+    pub(crate) c1: f64,
+    pub(crate) sc2: (f64, f64),
+    pub(crate) scp: (f64, f64),
+}
+
 impl RobotModel {
     /// Forward kinematics: ABB controller joints → `tool0` (flange frame) in the robot base
     /// frame. The parallel-bar coupling of the IRB 2400/4400 is applied inside.
@@ -78,15 +87,23 @@ impl RobotModel {
     #[inline]
     pub(crate) fn fk_serial(&self, s: &[f64; 6]) -> Frame {
         let (s1, c1) = s[0].sin_cos();
-        self.fk_serial_sc1(s, s1, c1)
+        let arm = ArmTrig {
+            s1,
+            c1,
+            sc2: s[1].sin_cos(),
+            scp: (s[1] + s[2]).sin_cos(),
+        };
+        self.fk_serial_arm(s, &arm)
     }
 
-    /// [`Self::fk_serial`] with `sin_cos(s[0])` already computed by the caller.
+    /// [`Self::fk_serial`] with the sines and cosines of the arm angles (`s[0]`, `s[1]`,
+    /// `s[1] + s[2]`) already computed by the caller from the same angle values.
     #[inline]
-    pub(crate) fn fk_serial_sc1(&self, s: &[f64; 6], s1: f64, c1: f64) -> Frame {
+    pub(crate) fn fk_serial_arm(&self, s: &[f64; 6], arm: &ArmTrig) -> Frame {
         let o = &self.opw;
-        let (s2, c2) = s[1].sin_cos();
-        let (sp, cp) = (s[1] + s[2]).sin_cos();
+        let (s1, c1) = (arm.s1, arm.c1);
+        let (s2, c2) = arm.sc2;
+        let (sp, cp) = arm.scp;
         let (s4, c4) = s[3].sin_cos();
         let (s5, c5) = s[4].sin_cos();
         let (s6, c6) = s[5].sin_cos();

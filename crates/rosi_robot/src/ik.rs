@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::confdata::{fast_floor, quadrant, ConfData};
 use crate::error::IkError;
-use crate::fk::Frame;
+use crate::fk::{ArmTrig, Frame};
 use crate::joints::{AxisRange, Joints};
 use crate::model::RobotModel;
 
@@ -421,6 +421,12 @@ impl RobotModel {
                     let (rw, _) = self.planar_wrist(t2, t3);
                     4 * u8::from(rw < 0.0) + 2 * u8::from((t3 + self.psi).cos() < 0.0)
                 };
+                let arm_trig = ArmTrig {
+                    s1,
+                    c1,
+                    sc2: t2.sin_cos(),
+                    scp: (t2 + t3).sin_cos(),
+                };
                 for flip in [false, true] {
                     let serial = if flip {
                         [t1, t2, t3, wrap(t4 + PI), -t5, wrap(t6 + PI)]
@@ -432,7 +438,7 @@ impl RobotModel {
                         pairs: &pairs,
                         arm_bits,
                         sing,
-                        sin_cos1: (s1, c1),
+                        arm_trig,
                     };
                     self.expand_wrist(&serial, &branch, &target, opts, &mut fail, out);
                 }
@@ -504,7 +510,7 @@ impl RobotModel {
             return;
         }
         // FK check of the branch (its turn variants differ only by whole turns).
-        let got = self.fk_serial_sc1(serial, branch.sin_cos1.0, branch.sin_cos1.1);
+        let got = self.fk_serial_arm(serial, &branch.arm_trig);
         let dp = (got.pos - target.pos).norm();
         let dr = (got.rot - target.rot).abs().max();
         if !(dp <= opts.verify_tol_m && dr <= opts.verify_tol_rot) {
@@ -549,8 +555,8 @@ struct Branch<'a> {
     pairs: &'a ArrayVec<(f64, f64), 4>,
     arm_bits: u8,
     sing: Singularity,
-    /// `sin_cos(θ1)` of this branch's axis-1 angle.
-    sin_cos1: (f64, f64),
+    /// sin/cos of this branch's θ1, θ2, θ2 + θ3 (from those angle values, for the FK check).
+    arm_trig: ArmTrig,
 }
 
 #[cfg(test)]

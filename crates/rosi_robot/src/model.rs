@@ -14,13 +14,13 @@ use crate::links::{builtin_colliders, LinkCollider};
 #[non_exhaustive]
 pub enum RobotModelId {
     /// ABB IRB 2400/16 (reach 1.55 m, parallel bar).
-    #[serde(rename = "IRB2400_16")]
+    #[serde(rename = "IRB2400_16", alias = "irb2400")]
     IRB2400_16,
     /// ABB IRB 4400/60 (reach 1.96 m, parallel bar).
-    #[serde(rename = "IRB4400_60")]
+    #[serde(rename = "IRB4400_60", alias = "irb4400")]
     IRB4400_60,
     /// ABB IRB 6620-150/2.2 (reach 2.2 m, serial arm).
-    #[serde(rename = "IRB6620")]
+    #[serde(rename = "IRB6620", alias = "irb6620")]
     IRB6620,
 }
 
