@@ -38,6 +38,7 @@ mod builder;
 mod error;
 mod obj;
 mod ply;
+mod polygon;
 mod stl;
 mod text;
 

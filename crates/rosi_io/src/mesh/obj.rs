@@ -1,4 +1,5 @@
-//! Wavefront OBJ: `v`, `vn` and `f` (every index form, negative indices, polygons fanned).
+//! Wavefront OBJ: `v`, `vn` and `f` (every index form, negative indices, polygons split by
+//! [`triangulate`]).
 //! Everything else (`vt`, `g`, `o`, `s`, `usemtl`, `mtllib`, `l`, ...) is ignored.
 
 use std::io::Write;
@@ -6,6 +7,7 @@ use std::io::Write;
 use rosi_core::mesh::TriMesh;
 
 use super::error::{shorten, FormatErrorKind, Location, MeshIoError};
+use super::polygon::triangulate;
 use super::text::{is_space, parse_f64, parse_i64};
 use super::{MeshBuilder, MeshFormat, WriteOptions};
 
@@ -98,6 +100,8 @@ pub(crate) fn parse(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIo
     let mut fwd_v = Forward::default();
     let mut fwd_n = Forward::default();
     let mut corners: Vec<(u32, Option<u32>)> = Vec::new();
+    let mut poly: Vec<u32> = Vec::new();
+    let mut tris: Vec<[u32; 3]> = Vec::new();
     // Normals of corners whose vertex was not defined yet (forward references).
     let mut pending_normals: Vec<(u32, u32)> = Vec::new();
     let mut joined: Vec<u8> = Vec::new();
@@ -231,9 +235,14 @@ pub(crate) fn parse(data: &[u8], builder: &mut MeshBuilder) -> Result<(), MeshIo
                         None => all_corners_have_normals = false,
                     }
                 }
-                let a = offset(corners[0].0)?;
-                for w in corners[1..].windows(2) {
-                    builder.push_triangle([a, offset(w[0].0)?, offset(w[1].0)?]);
+                poly.clear();
+                for &(vi, _) in &corners {
+                    poly.push(offset(vi)?);
+                }
+                tris.clear();
+                triangulate(&poly, &builder.positions, &mut tris);
+                for &t in &tris {
+                    builder.push_triangle(t);
                 }
                 if u32::try_from(builder.faces.len()).is_err() {
                     return Err(err(

@@ -1,6 +1,6 @@
 //! PLY: ascii, binary_little_endian and binary_big_endian 1.0. The `vertex` element gives x, y, z
 //! (any position, any numeric type) and optionally nx, ny, nz; the `face` element gives a
-//! `vertex_indices` (or `vertex_index`) list of any integer types, fanned into triangles. Other
+//! `vertex_indices` (or `vertex_index`) list of any integer types, split into triangles. Other
 //! elements and properties, lists included, are skipped.
 
 use std::io::Write;
@@ -8,6 +8,7 @@ use std::io::Write;
 use rosi_core::mesh::TriMesh;
 
 use super::error::{shorten, FormatErrorKind, Location, MeshIoError};
+use super::polygon::triangulate;
 use super::text::{is_space, parse_f64, parse_i64, Lexer};
 use super::{MeshBuilder, MeshFormat, WriteOptions};
 
@@ -488,6 +489,7 @@ fn read_body<S: Source>(
         .map_or(0, |e| e.count);
     let ascii = header.encoding == Encoding::Ascii;
     let mut poly: Vec<u32> = Vec::new();
+    let mut tri_buf: Vec<[u32; 3]> = Vec::new();
     let mut normals: Option<Vec<[f64; 3]>> = None;
     for el in &header.elements {
         let el_name = String::from_utf8_lossy(&el.name).into_owned();
@@ -581,7 +583,12 @@ fn read_body<S: Source>(
                     ))
                 }
             };
-            builder.faces.reserve(cap(s));
+            // A face that gives a triangle holds at least three indices.
+            let per_face = el.min_entry_bytes(ascii) + 3 * if ascii { 2 } else { item.size() };
+            let faces = usize::try_from(el.count)
+                .unwrap_or(usize::MAX)
+                .min(s.remaining() / per_face);
+            builder.faces.reserve(faces);
             for f in 0..el.count {
                 let what = || format!("face {f} of {}", el.count);
                 for (j, p) in el.props.iter().enumerate() {
@@ -644,8 +651,10 @@ fn read_body<S: Source>(
                             },
                         ));
                     }
-                    for w in poly[1..].windows(2) {
-                        builder.push_triangle([poly[0], w[0], w[1]]);
+                    tri_buf.clear();
+                    triangulate(&poly, &builder.positions, &mut tri_buf);
+                    for &t in &tri_buf {
+                        builder.push_triangle(t);
                     }
                 }
             }

@@ -139,3 +139,18 @@ fn millimetres_are_the_default_unit() {
     .expect("read");
     assert!((m.area() - 0.5).abs() < 1e-12);
 }
+
+#[test]
+fn concave_polygons_are_ear_clipped_not_folded() {
+    // An L-shaped hexagon listed from a corner whose fan would leave the polygon.
+    let text = "v 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nv 0 0 0\nv 2 0 0\nf 1 2 3 4 5 6\n";
+    let m = read(text);
+    assert_eq!(m.face_count(), 4);
+    assert!((m.area() - 3.0).abs() < 1e-12, "{}", m.area());
+    for f in m.face_ids() {
+        assert!(
+            m.face_normal_scaled(f).z > 0.0,
+            "face {f} keeps the polygon's winding"
+        );
+    }
+}
