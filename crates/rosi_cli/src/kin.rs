@@ -15,6 +15,10 @@ use serde_json::{json, Value};
 
 /// Arguments of `rosi3d fk`.
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Joints are ABB controller angles (for the IRB 2400/4400 axis 3 is \
+    measured against the base, as on the controller). Exit codes: 0 success, 2 bad input."
+)]
 pub struct FkArgs {
     /// Robot model: IRB2400_16, IRB4400_60, IRB6620 (or irb2400, irb4400, irb6620).
     #[arg(long, value_name = "MODEL")]
@@ -42,6 +46,11 @@ pub struct FkArgs {
 
 /// Arguments of `rosi3d ik`.
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Exit codes: 0 every pose has a solution, 1 some pose is unreachable \
+    (the reason is printed: out_of_reach, joint_limit or coupled_limit), 2 bad input.\n\
+    Solutions are ABB controller angles in degrees, ordered by cfx, then ascending A1..A6."
+)]
 pub struct IkArgs {
     /// Robot model: IRB2400_16, IRB4400_60, IRB6620 (or irb2400, irb4400, irb6620).
     #[arg(long, value_name = "MODEL")]
