@@ -375,6 +375,26 @@ impl RobotModel {
         &self.max_speed
     }
 
+    /// The shortest time (s) of a synchronised joint move from `a` to `b` at full axis speeds:
+    /// the slowest axis decides (`max |Δi| / v_i`). Acceleration is ignored. For the
+    /// parallel-bar robots the axis-3 speed bounds the ABB angle (the motor drives it).
+    ///
+    /// # Examples
+    /// ```
+    /// use rosi_robot::{Joints, RobotModel};
+    /// let m = RobotModel::irb6620(); // A1 100°/s
+    /// let t = m.joint_move_time(&Joints::ZERO, &Joints::from_degrees([50.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+    /// assert!((t - 0.5).abs() < 1e-12);
+    /// ```
+    #[must_use]
+    pub fn joint_move_time(&self, a: &Joints, b: &Joints) -> f64 {
+        a.0.iter()
+            .zip(b.0.iter())
+            .zip(self.max_speed.iter())
+            .map(|((x, y), v)| (y - x).abs() / v)
+            .fold(0.0, f64::max)
+    }
+
     /// The home pose `[0, 0, 0, 0, 30, 0]` degrees.
     #[must_use]
     pub fn home(&self) -> Joints {
