@@ -62,7 +62,7 @@ fn cad(c: &mut Criterion) {
             1e3 * t.total_s
         );
         g.bench_function(*name, |b| {
-            b.iter(|| black_box(import_path(&path, &opts).expect("import")))
+            b.iter(|| black_box(import_path(&path, &opts).expect("import")));
         });
     }
     g.finish();
