@@ -641,7 +641,7 @@ fn read_body<S: Source>(
                         })?;
                         poly.push(global);
                     }
-                    let tris = builder.faces.len() as u64 + n - 2;
+                    let tris = (builder.faces.len() as u64).saturating_add(n - 2);
                     if u32::try_from(tris).is_err() {
                         return Err(err_at(
                             loc,

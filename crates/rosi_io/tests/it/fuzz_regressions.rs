@@ -8,7 +8,8 @@ fn parse(data: &[u8], format: MeshFormat) -> bool {
     parse_bytes(data, format, &mut MeshBuilder::new()).is_ok()
 }
 
-/// An element with no properties and a huge count must not loop for ever.
+/// An element with no properties and a huge count must not loop for ever (found in review
+/// while writing the fuzz targets, before the first run; kept here with the fuzz cases).
 #[test]
 fn fuzzing_case_00_empty_element_with_huge_count() {
     let data = b"ply\nformat ascii 1.0\nelement junk 18446744073709551615\nend_header\n";
