@@ -6,5 +6,6 @@ mod mesh_common;
 mod mesh_errors;
 mod mesh_obj;
 mod mesh_ply;
+mod mesh_roundtrip;
 mod mesh_stl;
 mod project;
