@@ -498,5 +498,10 @@ mod tests {
         assert_eq!(CadFormat::from_extension("STP"), Some(CadFormat::Step));
         assert_eq!(CadFormat::from_extension("IGS"), Some(CadFormat::Iges));
         assert_eq!(CadFormat::from_extension("stl"), None);
+        assert_eq!(
+            CadFormat::from_path(Path::new("a/b.Step")),
+            Some(CadFormat::Step)
+        );
+        assert_eq!(CadFormat::from_path(Path::new("a/b")), None);
     }
 }

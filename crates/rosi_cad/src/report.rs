@@ -29,6 +29,16 @@ impl CadFormat {
         }
     }
 
+    /// The format a path's extension stands for (see [`CadFormat::from_extension`]); lets callers
+    /// route `.step`/`.iges` workpieces to [`crate::import_path`] and everything else to the mesh
+    /// readers.
+    #[must_use]
+    pub fn from_path(path: &std::path::Path) -> Option<Self> {
+        path.extension()
+            .and_then(|e| e.to_str())
+            .and_then(Self::from_extension)
+    }
+
     /// The format the first bytes of a file show, if they show one clearly.
     #[must_use]
     pub fn sniff(head: &[u8]) -> Option<Self> {

@@ -48,9 +48,10 @@ pub struct ImportArgs {
     pub rosi_cad_worker: Option<Vec<OsString>>,
 }
 
-/// The worker for imports started by this binary: `ROSI3D_CAD_WORKER` if set, else this very
+/// The worker for CAD imports started by this binary (`import`, and `plan`/`demo` when they read
+/// STEP/IGES): `ROSI3D_CAD_WORKER` if set (`None` = let rosi_cad find it), else this very
 /// executable through the hidden `import --rosi-cad-worker` entry.
-fn worker() -> Option<WorkerCommand> {
+pub fn cad_worker() -> Option<WorkerCommand> {
     if std::env::var_os(rosi_cad::WORKER_ENV).is_some() {
         return None;
     }
@@ -60,7 +61,7 @@ fn worker() -> Option<WorkerCommand> {
 
 fn options(args: &ImportArgs) -> anyhow::Result<CadImportOptions> {
     let mut o = CadImportOptions {
-        worker: worker(),
+        worker: cad_worker(),
         allow_partial: args.allow_partial,
         ..Default::default()
     };
