@@ -27,10 +27,10 @@ fn mesh_io(c: &mut Criterion) {
     let soup = ReadOptions::default().with_weld(false);
     let welded = ReadOptions::default();
     g.bench_function("read", |b| {
-        b.iter(|| black_box(read_mesh_path(&path, &soup).expect("read")))
+        b.iter(|| black_box(read_mesh_path(&path, &soup).expect("read")));
     });
     g.bench_function("read_weld", |b| {
-        b.iter(|| black_box(read_mesh_path(&path, &welded).expect("read")))
+        b.iter(|| black_box(read_mesh_path(&path, &welded).expect("read")));
     });
     g.bench_function("read_weld_topology", |b| {
         b.iter(|| {

@@ -14,6 +14,11 @@
 #include <string>
 #include <vector>
 
+#ifdef __linux__
+#include <signal.h>
+#include <sys/prctl.h>
+#endif
+
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepBndLib.hxx>
 #include <BRepBuilderAPI_MakeSolid.hxx>
@@ -556,5 +561,11 @@ int32_t rosi_occt_message(const RosiOcctResult* r, size_t i, int32_t* severity, 
 }
 
 const char* rosi_occt_version(void) { return OCC_VERSION_COMPLETE; }
+
+void rosi_occt_worker_init(void) {
+#ifdef __linux__
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+#endif
+}
 
 }  // extern "C"

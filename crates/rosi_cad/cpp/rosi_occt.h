@@ -79,6 +79,9 @@ size_t rosi_occt_message_count(const RosiOcctResult* r);
 /* severity, entity number (-1 when none), entity label ("" when none), text */
 int32_t rosi_occt_message(const RosiOcctResult* r, size_t i, int32_t* severity, int32_t* entity,
                           const char** label, const char** text);
+/* Call once at the start of a worker process: on Linux the worker is killed when its parent
+ * dies (no orphaned OCCT runs after the caller is gone). */
+void rosi_occt_worker_init(void);
 /* OCCT version string, e.g. "7.6.3" */
 const char* rosi_occt_version(void);
 

@@ -93,6 +93,13 @@ extern "C" {
         text: *mut *const c_char,
     ) -> i32;
     fn rosi_occt_version() -> *const c_char;
+    fn rosi_occt_worker_init();
+}
+
+/// Tie the worker process's life to its parent's (Linux); see `rosi_occt_worker_init`.
+pub(crate) fn worker_init() {
+    // SAFETY: no arguments; only process-level settings.
+    unsafe { rosi_occt_worker_init() }
 }
 
 /// One message of the reader, as the bridge reports it.

@@ -97,6 +97,7 @@ pub fn run_worker(args: &[OsString]) -> i32 {
         eprintln!("rosi3d-cad-worker: the input path is not UTF-8");
         return EXIT_USAGE;
     };
+    ffi::worker_init();
     let out = ffi::import(input, &opts);
     let bytes = crate::wire::encode(&out);
     let output = PathBuf::from(output);

@@ -33,7 +33,7 @@ pub struct PlanArgs {
     /// Length unit of a mesh workpiece file (CAD files carry their own).
     #[arg(long, default_value = "mm")]
     pub units: LengthUnit,
-    /// Output folder (default: out/<workpiece name>).
+    /// Output folder (default: out/NAME, NAME being the workpiece name).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Write no timings, so that two runs give byte-identical outputs.

@@ -276,7 +276,7 @@ impl RobotModel {
     ///
     /// # Errors
     /// [`ModelError::InvalidLimits`] when a bound is not finite, `min > max`, axes 2, 3 or 5
-    /// span a full turn or more, or the turn variants of axes 1, 4 and 6 together could exceed
+    /// span a full turn or more, any axis spans three turns or more, or the turn variants of axes 1, 4 and 6 together could exceed
     /// the fixed solution capacity ([`crate::MAX_IK_SOLUTIONS`]).
     pub fn with_joint_limits(mut self, limits: JointLimits) -> Result<Self, ModelError> {
         for (i, r) in limits.iter().enumerate() {
@@ -291,6 +291,14 @@ impl RobotModel {
                 return Err(ModelError::InvalidLimits {
                     axis,
                     reason: "axes 2, 3 and 5 must span less than a full turn",
+                });
+            }
+        }
+        for (i, r) in limits.iter().enumerate() {
+            if r.width() >= 3.0 * std::f64::consts::TAU {
+                return Err(ModelError::InvalidLimits {
+                    axis: i as u8 + 1,
+                    reason: "an axis may span less than three full turns",
                 });
             }
         }
@@ -509,6 +517,12 @@ mod tests {
         let mut l = *m.joint_limits();
         l[0] = AxisRange::from_degrees(10.0, -10.0);
         assert!(m.clone().with_joint_limits(l).is_err());
+        let mut l = *m.joint_limits();
+        l[5] = AxisRange::from_degrees(-600.0, 600.0);
+        assert!(m.clone().with_joint_limits(l).is_err());
+        let mut l = *m.joint_limits();
+        l[5] = AxisRange::from_degrees(-300.0, 300.0);
+        assert!(m.clone().with_joint_limits(l).is_ok());
         assert!(RobotModel::irb6620()
             .with_coupled_limit(Some(CoupledLimit::REFERENCE_DEFAULT))
             .is_err());

@@ -1,6 +1,6 @@
 //! A small harness that runs the real `rosi3d` binary in a temporary folder.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Output;
 
 /// A temporary working folder and the binary.
@@ -16,7 +16,7 @@ pub struct Run {
 }
 
 impl Run {
-    fn from(o: Output) -> Self {
+    fn from(o: &Output) -> Self {
         Self {
             code: o.status.code().unwrap_or(-1),
             stdout: String::from_utf8_lossy(&o.stdout).into_owned(),
@@ -43,10 +43,6 @@ impl TestDir {
         }
     }
 
-    pub fn path(&self) -> &Path {
-        self.dir.path()
-    }
-
     pub fn join(&self, p: &str) -> PathBuf {
         self.dir.path().join(p)
     }
@@ -58,7 +54,7 @@ impl TestDir {
             .current_dir(self.dir.path())
             .output()
             .expect("rosi3d runs");
-        Run::from(o)
+        Run::from(&o)
     }
 
     pub fn read(&self, p: &str) -> Vec<u8> {
