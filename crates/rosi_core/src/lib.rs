@@ -31,6 +31,7 @@
 pub mod ids;
 pub mod math;
 pub mod mesh;
+pub mod path;
 pub mod units;
 pub mod warnings;
 

@@ -1,0 +1,1 @@
+//! RoSi3D coating simulation (work in progress: see issue 8).

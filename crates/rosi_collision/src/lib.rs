@@ -1,0 +1,1 @@
+//! RoSi3D collision scene (work in progress: see issue 7).

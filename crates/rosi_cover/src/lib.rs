@@ -1,0 +1,1 @@
+//! RoSi3D coverage paths (work in progress: see issue 6).

@@ -1,0 +1,750 @@
+//! The working mesh of the remesher: faces with vertex → face lists, per-vertex kind, the
+//! feature-edge map, and the local operations (split, collapse, flip, tangential smoothing).
+//!
+//! Every operation keeps the orientation of the faces, the feature lines and the manifoldness
+//! of the mesh; the checks are in the `try_*` functions.
+
+use rayon::prelude::*;
+use rosi_core::math::{Point3, Vector3};
+use rustc_hash::FxHashMap;
+
+use crate::bvh::{bounds, closest_on_segment, closest_on_triangle, Bvh};
+use crate::features::{Analysis, ChainId, FeatureEdge, VertexKind};
+
+/// Smallest accepted cosine between a face's normal before and after an operation.
+const MIN_NORMAL_COS: f64 = 0.5;
+
+fn key(a: u32, b: u32) -> u64 {
+    let (a, b) = if a < b { (a, b) } else { (b, a) };
+    (u64::from(a) << 32) | u64::from(b)
+}
+
+#[expect(clippy::cast_possible_truncation, reason = "unpacking two u32 halves")]
+fn unkey(k: u64) -> (u32, u32) {
+    ((k >> 32) as u32, k as u32)
+}
+
+fn tri_normal(p: &Point3, q: &Point3, r: &Point3) -> Vector3 {
+    (q - p).cross(&(r - p))
+}
+
+/// Projection onto the input surface: triangles by region, feature segments by chain.
+pub(crate) struct Projector {
+    pos: Vec<Point3>,
+    tris: Vec<[u32; 3]>,
+    tri_region: Vec<u32>,
+    tri_bvh: Bvh,
+    segs: Vec<(u32, u32, ChainId)>,
+    seg_bvh: Bvh,
+}
+
+impl Projector {
+    pub(crate) fn new(pos: &[Point3], tris: &[[u32; 3]], analysis: &Analysis) -> Self {
+        let boxes: Vec<_> = tris
+            .iter()
+            .map(|t| bounds(&t.map(|v| pos[v as usize])))
+            .collect();
+        let segs: Vec<(u32, u32, ChainId)> = analysis
+            .segments
+            .iter()
+            .map(|(a, b, c)| (a.0, b.0, *c))
+            .collect();
+        let sboxes: Vec<_> = segs
+            .iter()
+            .map(|(a, b, _)| bounds(&[pos[*a as usize], pos[*b as usize]]))
+            .collect();
+        Self {
+            pos: pos.to_vec(),
+            tris: tris.to_vec(),
+            tri_region: analysis.face_region.clone(),
+            tri_bvh: Bvh::build(&boxes),
+            segs,
+            seg_bvh: Bvh::build(&sboxes),
+        }
+    }
+
+    /// The closest point to `p` on the input faces of `region`.
+    pub(crate) fn onto_region(&self, p: &Point3, region: u32) -> Point3 {
+        self.tri_bvh
+            .closest(p, |i| {
+                if self.tri_region[i as usize] != region {
+                    return None;
+                }
+                let [a, b, c] = self.tris[i as usize].map(|v| &self.pos[v as usize]);
+                let q = closest_on_triangle(p, a, b, c);
+                Some(((q - p).norm_squared(), q))
+            })
+            .map_or(*p, |(_, _, q)| q)
+    }
+
+    /// The closest point to `p` on the input feature line `chain`.
+    pub(crate) fn onto_chain(&self, p: &Point3, chain: ChainId) -> Point3 {
+        self.seg_bvh
+            .closest(p, |i| {
+                let (a, b, c) = self.segs[i as usize];
+                if c != chain {
+                    return None;
+                }
+                let q = closest_on_segment(p, &self.pos[a as usize], &self.pos[b as usize]);
+                Some(((q - p).norm_squared(), q))
+            })
+            .map_or(*p, |(_, _, q)| q)
+    }
+
+    /// The distance from `p` to the whole input surface.
+    pub(crate) fn distance(&self, p: &Point3) -> f64 {
+        self.tri_bvh
+            .closest(p, |i| {
+                let [a, b, c] = self.tris[i as usize].map(|v| &self.pos[v as usize]);
+                let q = closest_on_triangle(p, a, b, c);
+                Some(((q - p).norm_squared(), q))
+            })
+            .map_or(f64::INFINITY, |(_, d2, _)| d2.sqrt())
+    }
+}
+
+/// The working mesh.
+pub(crate) struct EditMesh {
+    pub(crate) pos: Vec<Point3>,
+    pub(crate) faces: Vec<[u32; 3]>,
+    pub(crate) face_alive: Vec<bool>,
+    pub(crate) face_region: Vec<u32>,
+    vf: Vec<Vec<u32>>,
+    kind: Vec<VertexKind>,
+    vchain: Vec<Option<ChainId>>,
+    vbound: Vec<bool>,
+    vtarget: Vec<u8>,
+    pub(crate) features: FxHashMap<u64, FeatureEdge>,
+    hi2: f64,
+    lo2: f64,
+    min_n2: f64,
+    nb_a: Vec<u32>,
+    nb_b: Vec<u32>,
+}
+
+impl EditMesh {
+    /// A working copy of the input with target edge length `l`.
+    pub(crate) fn new(pos: &[Point3], tris: &[[u32; 3]], analysis: &Analysis, l: f64) -> Self {
+        let nv = pos.len();
+        let mut vf = vec![Vec::new(); nv];
+        for (f, t) in tris.iter().enumerate() {
+            for &v in t {
+                #[expect(clippy::cast_possible_truncation, reason = "face count fits in u32")]
+                vf[v as usize].push(f as u32);
+            }
+        }
+        let features = analysis
+            .features
+            .iter()
+            .map(|(k, fe)| (key(k.a.0, k.b.0), *fe))
+            .collect();
+        let (hi, lo) = (4.0 / 3.0 * l, 4.0 / 5.0 * l);
+        Self {
+            pos: pos.to_vec(),
+            faces: tris.to_vec(),
+            face_alive: vec![true; tris.len()],
+            face_region: analysis.face_region.clone(),
+            vf,
+            kind: analysis.kind.clone(),
+            vchain: analysis.vchain.clone(),
+            vbound: analysis.boundary.clone(),
+            vtarget: analysis.target_valence.clone(),
+            features,
+            hi2: hi * hi,
+            lo2: lo * lo,
+            min_n2: (1e-10 * l * l).powi(2),
+            nb_a: Vec::new(),
+            nb_b: Vec::new(),
+        }
+    }
+
+    /// Whether vertex `v` is used by a face.
+    pub(crate) fn vertex_used(&self, v: usize) -> bool {
+        !self.vf[v].is_empty()
+    }
+
+    fn len2(&self, a: u32, b: u32) -> f64 {
+        (self.pos[a as usize] - self.pos[b as usize]).norm_squared()
+    }
+
+    /// All edges of live faces, sorted by key.
+    fn edges(&self) -> Vec<u64> {
+        let mut e: Vec<u64> = self
+            .faces
+            .par_iter()
+            .zip(self.face_alive.par_iter())
+            .filter(|(_, alive)| **alive)
+            .flat_map_iter(|(t, _)| (0..3).map(move |i| key(t[i], t[(i + 1) % 3])))
+            .collect();
+        e.par_sort_unstable();
+        e.dedup();
+        e
+    }
+
+    /// Up to two faces on edge ab and how many there are in all.
+    fn edge_faces2(&self, a: u32, b: u32) -> (usize, [u32; 2]) {
+        let mut out = [u32::MAX; 2];
+        let mut n = 0;
+        for &f in &self.vf[a as usize] {
+            if self.faces[f as usize].contains(&b) {
+                if n < 2 {
+                    out[n] = f;
+                }
+                n += 1;
+            }
+        }
+        (n, out)
+    }
+
+    fn neighbours(vf: &[Vec<u32>], faces: &[[u32; 3]], v: u32, out: &mut Vec<u32>) {
+        out.clear();
+        for &f in &vf[v as usize] {
+            for &w in &faces[f as usize] {
+                if w != v {
+                    out.push(w);
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+
+    fn valence(&self, v: u32) -> i32 {
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_possible_wrap,
+            reason = "valences are small"
+        )]
+        let n = self.vf[v as usize].len() as i32;
+        n + i32::from(self.vbound[v as usize])
+    }
+
+    fn new_vertex(
+        &mut self,
+        p: Point3,
+        kind: VertexKind,
+        chain: Option<ChainId>,
+        boundary: bool,
+    ) -> u32 {
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "vertex count checked against max_triangles"
+        )]
+        let m = self.pos.len() as u32;
+        self.pos.push(p);
+        self.vf.push(Vec::new());
+        self.kind.push(kind);
+        self.vchain.push(chain);
+        self.vbound.push(boundary);
+        self.vtarget.push(if boundary { 4 } else { 6 });
+        m
+    }
+
+    // ---------------------------------------------------------------- split
+
+    /// Split every edge longer than 4/3·L at its midpoint, repeatedly until none is left.
+    pub(crate) fn split_long_edges(&mut self) -> usize {
+        let mut count = 0;
+        for _pass in 0..64 {
+            let mut long: Vec<(f64, u64)> = self
+                .edges()
+                .into_par_iter()
+                .filter_map(|k| {
+                    let (a, b) = unkey(k);
+                    let l2 = self.len2(a, b);
+                    (l2 > self.hi2).then_some((l2, k))
+                })
+                .collect();
+            if long.is_empty() {
+                break;
+            }
+            long.par_sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+            for (_, k) in long {
+                let (a, b) = unkey(k);
+                if self.len2(a, b) > self.hi2 && self.split(a, b) {
+                    count += 1;
+                }
+            }
+        }
+        count
+    }
+
+    fn split(&mut self, a: u32, b: u32) -> bool {
+        let fs: Vec<u32> = self.vf[a as usize]
+            .iter()
+            .copied()
+            .filter(|&f| self.faces[f as usize].contains(&b))
+            .collect();
+        if fs.is_empty() {
+            return false;
+        }
+        let p = Point3::from((self.pos[a as usize].coords + self.pos[b as usize].coords) * 0.5);
+        let feat = self.features.remove(&key(a, b));
+        let kind = match (fs.len(), feat) {
+            (3.., _) => VertexKind::Corner,
+            (_, Some(_)) => VertexKind::Line,
+            (_, None) => VertexKind::Regular,
+        };
+        let m = self.new_vertex(p, kind, feat.map(|f| f.chain), fs.len() == 1);
+        if let Some(fe) = feat {
+            self.features.insert(key(a, m), fe);
+            self.features.insert(key(m, b), fe);
+        }
+        for f in fs {
+            let t = self.faces[f as usize];
+            let Some(i) = (0..3).find(|&i| {
+                let (u, v) = (t[i], t[(i + 1) % 3]);
+                (u == a && v == b) || (u == b && v == a)
+            }) else {
+                continue;
+            };
+            let (u, v, w) = (t[i], t[(i + 1) % 3], t[(i + 2) % 3]);
+            #[expect(
+                clippy::cast_possible_truncation,
+                reason = "face count checked against max_triangles"
+            )]
+            let g = self.faces.len() as u32;
+            self.faces[f as usize] = [u, m, w];
+            self.faces.push([m, v, w]);
+            self.face_alive.push(true);
+            self.face_region.push(self.face_region[f as usize]);
+            if let Some(s) = self.vf[v as usize].iter_mut().find(|x| **x == f) {
+                *s = g;
+            }
+            self.vf[w as usize].push(g);
+            self.vf[m as usize].push(f);
+            self.vf[m as usize].push(g);
+        }
+        true
+    }
+
+    // ---------------------------------------------------------------- collapse
+
+    /// Collapse edges shorter than 4/5·L where that is allowed (one pass, shortest first).
+    pub(crate) fn collapse_short_edges(&mut self) -> usize {
+        let mut short: Vec<(f64, u64)> = self
+            .edges()
+            .into_par_iter()
+            .filter_map(|k| {
+                let (a, b) = unkey(k);
+                let l2 = self.len2(a, b);
+                (l2 < self.lo2).then_some((l2, k))
+            })
+            .collect();
+        short.par_sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let mut count = 0;
+        for (_, k) in short {
+            let (a, b) = unkey(k);
+            if self.vf[a as usize].is_empty() || self.vf[b as usize].is_empty() {
+                continue;
+            }
+            if self.len2(a, b) >= self.lo2 {
+                continue;
+            }
+            // Remove the vertex of lower rank (regular < line < corner); on a tie try both.
+            let (ka, kb) = (self.kind[a as usize], self.kind[b as usize]);
+            let order = if ka <= kb {
+                [(a, b), (b, a)]
+            } else {
+                [(b, a), (a, b)]
+            };
+            for (rm, keep) in order {
+                if self.try_collapse(rm, keep) {
+                    count += 1;
+                    break;
+                }
+            }
+        }
+        count
+    }
+
+    /// Collapse `a` into `b` (a disappears, b keeps its position) if that is allowed.
+    fn try_collapse(&mut self, a: u32, b: u32) -> bool {
+        let (au, bu) = (a as usize, b as usize);
+        let ka = self.kind[au];
+        if ka == VertexKind::Corner {
+            return false;
+        }
+        let e_feat = self.features.get(&key(a, b)).copied();
+        match (ka, e_feat) {
+            (VertexKind::Line, Some(fe)) if Some(fe.chain) == self.vchain[au] => {}
+            (VertexKind::Regular, None) => {}
+            _ => return false,
+        }
+        let (n, fab) = self.edge_faces2(a, b);
+        if n == 0 || n > 2 {
+            return false;
+        }
+        if n == 2 && self.vbound[au] && self.vbound[bu] {
+            return false;
+        }
+        let mut opp = [u32::MAX; 2];
+        for (k, &f) in fab[..n].iter().enumerate() {
+            let Some(&c) = self.faces[f as usize].iter().find(|&&w| w != a && w != b) else {
+                return false;
+            };
+            opp[k] = c;
+            let fc = self.vf[c as usize].len();
+            if (self.vbound[c as usize] && fc < 2) || (!self.vbound[c as usize] && fc <= 3) {
+                return false;
+            }
+        }
+        if n == 2 && opp[0] == opp[1] {
+            return false;
+        }
+        let remaining = self.vf[au].len() + self.vf[bu].len() - 2 * n;
+        let boundary = self.vbound[au] || self.vbound[bu];
+        if (boundary && remaining < 1) || (!boundary && remaining < 3) {
+            return false;
+        }
+        // Link condition: the common neighbours of a and b are exactly the opposite vertices.
+        let mut na = std::mem::take(&mut self.nb_a);
+        let mut nb = std::mem::take(&mut self.nb_b);
+        Self::neighbours(&self.vf, &self.faces, a, &mut na);
+        Self::neighbours(&self.vf, &self.faces, b, &mut nb);
+        let ok = self.collapse_allowed(a, b, n, &fab, &opp, e_feat.is_some(), &na, &nb);
+        if ok {
+            self.do_collapse(a, b, n, &fab, e_feat, &na);
+        }
+        self.nb_a = na;
+        self.nb_b = nb;
+        ok
+    }
+
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "private helper sharing the caller's state"
+    )]
+    fn collapse_allowed(
+        &self,
+        a: u32,
+        b: u32,
+        n: usize,
+        fab: &[u32; 2],
+        opp: &[u32; 2],
+        along_feature: bool,
+        na: &[u32],
+        nb: &[u32],
+    ) -> bool {
+        let mut common = 0;
+        let (mut i, mut j) = (0, 0);
+        while i < na.len() && j < nb.len() {
+            match na[i].cmp(&nb[j]) {
+                std::cmp::Ordering::Less => i += 1,
+                std::cmp::Ordering::Greater => j += 1,
+                std::cmp::Ordering::Equal => {
+                    if !opp[..n].contains(&na[i]) {
+                        return false;
+                    }
+                    common += 1;
+                    i += 1;
+                    j += 1;
+                }
+            }
+        }
+        if common != n {
+            return false;
+        }
+        // Sliding along a feature: the other feature neighbour of a must not be next to b.
+        if along_feature {
+            for &x in na {
+                if x != b && self.features.contains_key(&key(a, x)) && opp[..n].contains(&x) {
+                    return false;
+                }
+            }
+        }
+        let pb = self.pos[b as usize];
+        for &x in na {
+            if x != b && (pb - self.pos[x as usize]).norm_squared() > self.hi2 {
+                return false;
+            }
+        }
+        for &f in &self.vf[a as usize] {
+            if fab[..n].contains(&f) {
+                continue;
+            }
+            let t = self.faces[f as usize];
+            let [p, q, r] = t.map(|v| self.pos[v as usize]);
+            let n0 = tri_normal(&p, &q, &r);
+            let [p1, q1, r1] = t.map(|v| if v == a { pb } else { self.pos[v as usize] });
+            let n1 = tri_normal(&p1, &q1, &r1);
+            let n1n = n1.norm_squared();
+            if n1n <= self.min_n2 {
+                return false;
+            }
+            let n0n = n0.norm_squared();
+            if n0n > self.min_n2 && n1.dot(&n0) < MIN_NORMAL_COS * (n1n * n0n).sqrt() {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn do_collapse(
+        &mut self,
+        a: u32,
+        b: u32,
+        n: usize,
+        fab: &[u32; 2],
+        e_feat: Option<FeatureEdge>,
+        na: &[u32],
+    ) {
+        for &f in &fab[..n] {
+            self.face_alive[f as usize] = false;
+            for w in self.faces[f as usize] {
+                self.vf[w as usize].retain(|&g| g != f);
+            }
+        }
+        let fa = std::mem::take(&mut self.vf[a as usize]);
+        for &f in &fa {
+            for w in &mut self.faces[f as usize] {
+                if *w == a {
+                    *w = b;
+                }
+            }
+        }
+        self.vf[b as usize].extend_from_slice(&fa);
+        if e_feat.is_some() {
+            self.features.remove(&key(a, b));
+            for &x in na {
+                if x == b {
+                    continue;
+                }
+                if let Some(fe) = self.features.remove(&key(a, x)) {
+                    self.features.insert(key(b, x), fe);
+                }
+            }
+        }
+        if self.vbound[a as usize] {
+            self.vbound[b as usize] = true;
+        }
+    }
+
+    // ---------------------------------------------------------------- flip
+
+    /// Flip edges where that brings the valences of the four vertices closer to their targets.
+    pub(crate) fn flip_edges(&mut self) -> usize {
+        let mut count = 0;
+        for k in self.edges() {
+            let (a, b) = unkey(k);
+            if self.try_flip(a, b) {
+                count += 1;
+            }
+        }
+        count
+    }
+
+    fn try_flip(&mut self, a: u32, b: u32) -> bool {
+        if self.features.contains_key(&key(a, b)) {
+            return false;
+        }
+        let (n, fab) = self.edge_faces2(a, b);
+        if n != 2 {
+            return false;
+        }
+        let (f, g) = (fab[0], fab[1]);
+        let t = self.faces[f as usize];
+        let Some(i) = (0..3).find(|&i| {
+            let (u, v) = (t[i], t[(i + 1) % 3]);
+            (u == a && v == b) || (u == b && v == a)
+        }) else {
+            return false;
+        };
+        let (a, b, c) = (t[i], t[(i + 1) % 3], t[(i + 2) % 3]);
+        let s = self.faces[g as usize];
+        let Some(j) = (0..3).find(|&j| s[j] == b && s[(j + 1) % 3] == a) else {
+            return false; // inconsistent orientation
+        };
+        let d = s[(j + 2) % 3];
+        if c == d || self.face_region[f as usize] != self.face_region[g as usize] {
+            return false;
+        }
+        if self.vf[c as usize]
+            .iter()
+            .any(|&h| self.faces[h as usize].contains(&d))
+        {
+            return false;
+        }
+        for v in [a, b] {
+            let left = self.vf[v as usize].len() - 1;
+            if (self.vbound[v as usize] && left < 1) || (!self.vbound[v as usize] && left < 3) {
+                return false;
+            }
+        }
+        let dev = |v: u32, delta: i32| {
+            (self.valence(v) + delta - i32::from(self.vtarget[v as usize])).abs()
+        };
+        let before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
+        let after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
+        if after >= before {
+            return false;
+        }
+        let [pa, pb, pc, pd] = [a, b, c, d].map(|v| self.pos[v as usize]);
+        let (n1, n2) = (tri_normal(&pa, &pb, &pc), tri_normal(&pb, &pa, &pd));
+        let (m1, m2) = (tri_normal(&pa, &pd, &pc), tri_normal(&pb, &pc, &pd));
+        for m in [&m1, &m2] {
+            let mn = m.norm_squared();
+            if mn <= self.min_n2 {
+                return false;
+            }
+            for o in [&n1, &n2] {
+                let on = o.norm_squared();
+                if on > self.min_n2 && m.dot(o) < MIN_NORMAL_COS * (mn * on).sqrt() {
+                    return false;
+                }
+            }
+        }
+        self.faces[f as usize] = [a, d, c];
+        self.faces[g as usize] = [b, c, d];
+        self.vf[a as usize].retain(|&h| h != g);
+        self.vf[b as usize].retain(|&h| h != f);
+        self.vf[c as usize].push(g);
+        self.vf[d as usize].push(f);
+        true
+    }
+
+    // ---------------------------------------------------------------- smoothing
+
+    /// Tangential smoothing (area-weighted centroid of the one-ring) followed by projection;
+    /// steps that would flip a face are undone. Returns the number of vertices undone.
+    pub(crate) fn smooth(&mut self, proj: Option<&Projector>) -> usize {
+        let new_pos: Vec<Point3> = (0..self.pos.len())
+            .into_par_iter()
+            .map(|v| self.smoothed(v, proj))
+            .collect();
+        let old = std::mem::replace(&mut self.pos, new_pos);
+        let mut reverted = vec![false; old.len()];
+        let mut count = 0;
+        for _ in 0..8 {
+            let bad: Vec<usize> = (0..self.faces.len())
+                .into_par_iter()
+                .filter(|&f| self.face_alive[f] && self.folded(f, &old))
+                .collect();
+            if bad.is_empty() {
+                break;
+            }
+            for f in bad {
+                for v in self.faces[f] {
+                    let vu = v as usize;
+                    if !reverted[vu] && self.pos[vu] != old[vu] {
+                        reverted[vu] = true;
+                        count += 1;
+                    }
+                    self.pos[vu] = old[vu];
+                }
+            }
+        }
+        count
+    }
+
+    fn folded(&self, f: usize, old: &[Point3]) -> bool {
+        let t = self.faces[f];
+        let [p, q, r] = t.map(|v| self.pos[v as usize]);
+        let [p0, q0, r0] = t.map(|v| old[v as usize]);
+        if p == p0 && q == q0 && r == r0 {
+            return false;
+        }
+        let (n1, n0) = (tri_normal(&p, &q, &r), tri_normal(&p0, &q0, &r0));
+        let n1n = n1.norm_squared();
+        let n0n = n0.norm_squared();
+        n1n <= self.min_n2 || (n0n > self.min_n2 && n1.dot(&n0) <= 0.0)
+    }
+
+    fn smoothed(&self, v: usize, proj: Option<&Projector>) -> Point3 {
+        let p = self.pos[v];
+        let fs = &self.vf[v];
+        if fs.is_empty() {
+            return p;
+        }
+        match self.kind[v] {
+            VertexKind::Corner => p,
+            VertexKind::Line => {
+                let mut nb = [u32::MAX; 2];
+                let mut k = 0;
+                #[expect(clippy::cast_possible_truncation, reason = "vertex ids are u32")]
+                let vv = v as u32;
+                for &f in fs {
+                    for &w in &self.faces[f as usize] {
+                        if w != vv
+                            && !nb[..k].contains(&w)
+                            && self.features.contains_key(&key(vv, w))
+                        {
+                            if k == 2 {
+                                return p;
+                            }
+                            nb[k] = w;
+                            k += 1;
+                        }
+                    }
+                }
+                if k != 2 {
+                    return p;
+                }
+                let (x, y) = (self.pos[nb[0] as usize], self.pos[nb[1] as usize]);
+                let mid = Point3::from((x.coords + y.coords) * 0.5);
+                match (proj, self.vchain[v]) {
+                    (Some(pr), Some(c)) => pr.onto_chain(&mid, c),
+                    _ => {
+                        // Without projection only a straight line may be resampled.
+                        let d = y - x;
+                        let off = (p - x)
+                            - d * ((p - x).dot(&d) / d.norm_squared().max(f64::MIN_POSITIVE));
+                        if off.norm_squared() <= 1e-18 * d.norm_squared() {
+                            mid
+                        } else {
+                            p
+                        }
+                    }
+                }
+            }
+            VertexKind::Regular => {
+                let mut area = 0.0;
+                let mut c = Vector3::zeros();
+                let mut n = Vector3::zeros();
+                for &f in fs {
+                    let [a, b, cc] = self.faces[f as usize].map(|w| self.pos[w as usize]);
+                    let nf = tri_normal(&a, &b, &cc);
+                    let af = nf.norm();
+                    area += af;
+                    c += (a.coords + b.coords + cc.coords) * (af / 3.0);
+                    n += nf;
+                }
+                let Some(n) = n.try_normalize(1e-300) else {
+                    return p;
+                };
+                if area <= 0.0 {
+                    return p;
+                }
+                let u = c / area - p.coords;
+                let q = p + (u - n * n.dot(&u));
+                match proj {
+                    Some(pr) => pr.onto_region(&q, self.face_region[fs[0] as usize]),
+                    None => q,
+                }
+            }
+        }
+    }
+
+    /// Project every regular vertex onto its region and every line vertex onto its chain.
+    #[expect(dead_code, reason = "work in progress: the remesh loop will call it")]
+    pub(crate) fn project_all(&mut self, proj: &Projector) {
+        let new_pos: Vec<Point3> = (0..self.pos.len())
+            .into_par_iter()
+            .map(|v| {
+                let p = self.pos[v];
+                let fs = &self.vf[v];
+                if fs.is_empty() {
+                    return p;
+                }
+                match (self.kind[v], self.vchain[v]) {
+                    (VertexKind::Regular, _) => {
+                        proj.onto_region(&p, self.face_region[fs[0] as usize])
+                    }
+                    (VertexKind::Line, Some(c)) => proj.onto_chain(&p, c),
+                    _ => p,
+                }
+            })
+            .collect();
+        self.pos = new_pos;
+    }
+}

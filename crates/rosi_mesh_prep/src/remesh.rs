@@ -1,0 +1,216 @@
+//! The remeshing driver.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+use rosi_core::mesh::{MeshStats, TriMesh};
+use rosi_core::{CadFaceId, VertexId, Warnings};
+
+use crate::edit::{EditMesh, Projector};
+use crate::features::analyse;
+use crate::options::{IterationCounts, RemeshError, RemeshOptions, RemeshReport};
+
+const STAGE: &str = "remesh";
+
+/// Remesh `mesh` isotropically to the target edge length of `opts`, preserving feature lines,
+/// corners, boundaries and CAD face ids (Botsch & Kobbelt 2004; see the crate docs).
+///
+/// The input should be manifold and consistently oriented (`rosi_core::mesh::repair`); faces
+/// with a repeated vertex are dropped with a warning, non-manifold edges and vertices are kept
+/// fixed. The output has no unreferenced vertices, per-face CAD ids when the input has them,
+/// the input's feature edges (resampled) marked, no patch ids and no stored normals.
+///
+/// # Errors
+/// [`RemeshError::EmptyMesh`], [`RemeshError::InvalidTargetLength`],
+/// [`RemeshError::InvalidFeatureAngle`] or [`RemeshError::TooManyTriangles`].
+///
+/// # Examples
+/// ```
+/// use rosi_core::Warnings;
+/// use rosi_mesh_prep::{remesh, RemeshOptions};
+/// use rosi_shapes::{generate, ShapeKind, ShapeOptions};
+///
+/// let torus = generate(ShapeKind::Torus, &ShapeOptions::default().with_target_triangles(2000));
+/// let (out, report) = remesh(&torus, &RemeshOptions::default().with_target_edge_length(0.02),
+///     &mut Warnings::new())?;
+/// assert!(report.after.quality.median > 0.45);
+/// assert_eq!(report.after.components, 1);
+/// # Ok::<(), rosi_mesh_prep::RemeshError>(())
+/// ```
+pub fn remesh(
+    mesh: &TriMesh,
+    opts: &RemeshOptions,
+    warnings: &mut Warnings,
+) -> Result<(TriMesh, RemeshReport), RemeshError> {
+    let t0 = Instant::now();
+    let l = opts.target_length_for(mesh);
+    if !(l.is_finite() && l > 0.0) {
+        return Err(RemeshError::InvalidTargetLength { value: l });
+    }
+    if !(opts.feature_angle.is_finite()
+        && (0.0..=std::f64::consts::PI).contains(&opts.feature_angle))
+    {
+        return Err(RemeshError::InvalidFeatureAngle {
+            value: opts.feature_angle,
+        });
+    }
+    let before = MeshStats::compute(mesh);
+
+    // Drop faces with a repeated vertex (they have no edges of their own).
+    let keep: Vec<usize> = mesh
+        .face_ids()
+        .filter(|&f| {
+            let [a, b, c] = mesh.face(f);
+            a != b && b != c && a != c
+        })
+        .map(rosi_core::FaceId::idx)
+        .collect();
+    if keep.len() < mesh.face_count() {
+        warnings.push(
+            STAGE,
+            "degenerate_faces_dropped",
+            format!(
+                "{} faces with a repeated vertex dropped before remeshing",
+                mesh.face_count() - keep.len()
+            ),
+        );
+    }
+    if keep.is_empty() {
+        return Err(RemeshError::EmptyMesh);
+    }
+    let tris: Vec<[u32; 3]> = keep.iter().map(|&f| mesh.faces()[f].map(|v| v.0)).collect();
+    let clean = {
+        let mut m = TriMesh::new_unchecked(
+            mesh.positions().to_vec(),
+            keep.iter().map(|&f| mesh.faces()[f]).collect(),
+        );
+        if let Some(c) = mesh.cad_faces() {
+            // Lengths match by construction.
+            let _ = m.set_cad_faces(Some(keep.iter().map(|&f| c[f]).collect()));
+        }
+        for e in mesh.feature_edges() {
+            m.set_feature_edge(e.a, e.b, true);
+        }
+        m
+    };
+    let area = clean.area();
+    let estimated = area / (3f64.sqrt() / 4.0 * l * l);
+    if estimated.is_nan() || estimated > opts.max_triangles as f64 {
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "an estimate"
+        )]
+        let estimated = estimated.min(1e18) as usize;
+        return Err(RemeshError::TooManyTriangles {
+            target_m: l,
+            estimated,
+            limit: opts.max_triangles,
+        });
+    }
+
+    let analysis = analyse(&clean, opts.feature_angle, opts.keep_boundary);
+    if before.non_manifold_edges > 0 || before.non_manifold_vertices > 0 {
+        warnings.push(
+            STAGE,
+            "non_manifold_input",
+            format!(
+                "{} non-manifold edges and {} non-manifold vertices kept fixed; repair the mesh first",
+                before.non_manifold_edges, before.non_manifold_vertices
+            ),
+        );
+    }
+    let proj = Projector::new(mesh.positions(), &tris, &analysis);
+    let mut em = EditMesh::new(mesh.positions(), &tris, &analysis, l);
+    let mut iterations = Vec::with_capacity(opts.iterations as usize);
+    for _ in 0..opts.iterations {
+        let splits = em.split_long_edges();
+        let collapses = em.collapse_short_edges();
+        let flips = em.flip_edges();
+        let smoothing_reverts = em.smooth(opts.project.then_some(&proj));
+        iterations.push(IterationCounts {
+            splits,
+            collapses,
+            flips,
+            smoothing_reverts,
+        });
+    }
+
+    let out = build_output(&em, mesh.cad_faces().is_some(), &analysis.region_cad);
+    let seconds = t0.elapsed().as_secs_f64();
+    let max_vertex_distance_m = out
+        .positions()
+        .par_iter()
+        .map(|p| proj.distance(p))
+        .reduce(|| 0.0, f64::max);
+    let after = MeshStats::compute(&out);
+    Ok((
+        out,
+        RemeshReport {
+            target_edge_length_m: l,
+            before,
+            after,
+            iterations,
+            feature_edges: analysis.features.len(),
+            corners: analysis.corners,
+            max_vertex_distance_m,
+            seconds,
+        },
+    ))
+}
+
+/// Compact the working mesh into a [`TriMesh`] (vertices in order of first use by the live
+/// faces, faces in storage order).
+fn build_output(em: &EditMesh, cad: bool, region_cad: &[CadFaceId]) -> TriMesh {
+    let mut map = vec![u32::MAX; em.pos.len()];
+    let mut positions = Vec::new();
+    let mut faces = Vec::new();
+    let mut cads = Vec::new();
+    for (f, t) in em.faces.iter().enumerate() {
+        if !em.face_alive[f] {
+            continue;
+        }
+        let nt = t.map(|v| {
+            let s = &mut map[v as usize];
+            if *s == u32::MAX {
+                #[expect(clippy::cast_possible_truncation, reason = "vertex count fits in u32")]
+                {
+                    *s = positions.len() as u32;
+                }
+                positions.push(em.pos[v as usize]);
+            }
+            VertexId(*s)
+        });
+        faces.push(nt);
+        cads.push(
+            region_cad
+                .get(em.face_region[f] as usize)
+                .copied()
+                .unwrap_or_default(),
+        );
+    }
+    let mut out = TriMesh::new_unchecked(positions, faces);
+    if cad {
+        // One id per face by construction.
+        let _ = out.set_cad_faces(Some(cads));
+    }
+    let mut marked: Vec<(u32, u32)> = em
+        .features
+        .iter()
+        .filter(|(_, fe)| fe.marked)
+        .map(|(k, _)| {
+            #[expect(clippy::cast_possible_truncation, reason = "unpacking two u32 halves")]
+            let (a, b) = ((k >> 32) as u32, *k as u32);
+            (a, b)
+        })
+        .filter(|(a, b)| em.vertex_used(*a as usize) && em.vertex_used(*b as usize))
+        .map(|(a, b)| (map[a as usize], map[b as usize]))
+        .collect();
+    marked.sort_unstable();
+    for (a, b) in marked {
+        if a != u32::MAX && b != u32::MAX {
+            out.set_feature_edge(VertexId(a), VertexId(b), true);
+        }
+    }
+    out
+}

@@ -1,0 +1,255 @@
+//! Properties of `remesh` on closed, open, creased and sliver-rich inputs.
+
+use rosi_core::math::Point3;
+use rosi_core::mesh::TriMesh;
+use rosi_core::Warnings;
+use rosi_mesh_prep::{remesh, RemeshError, RemeshOptions, RemeshReport};
+use rosi_shapes::{generate, ShapeKind, ShapeOptions};
+
+use crate::checks::{assert_clean, boundary_deviation};
+use crate::gen::{sliver_strip, uv_sphere};
+
+fn run(mesh: &TriMesh, l: f64) -> (TriMesh, RemeshReport) {
+    let mut w = Warnings::new();
+    let r = remesh(
+        mesh,
+        &RemeshOptions::default().with_target_edge_length(l),
+        &mut w,
+    )
+    .unwrap();
+    assert!(w.is_empty(), "{:?}", w.items());
+    r
+}
+
+fn shape(kind: ShapeKind, tris: usize) -> TriMesh {
+    generate(kind, &ShapeOptions::default().with_target_triangles(tris))
+}
+
+#[test]
+fn cube_keeps_corners_and_straight_creases() {
+    let cube = shape(ShapeKind::Cube, 600);
+    let (out, rep) = run(&cube, 0.02);
+    assert_clean(&out, true);
+    assert_eq!(rep.corners, 8);
+    // All 8 corners exactly.
+    for x in [-0.1, 0.1] {
+        for y in [-0.1, 0.1] {
+            for z in [0.0, 0.2] {
+                let c = Point3::new(x, y, z);
+                assert!(out.positions().contains(&c), "corner {c:?} lost");
+            }
+        }
+    }
+    // Every vertex on a face plane, every feature edge on a cube edge (two coordinates on
+    // planes), to 1e-12 of the size.
+    let on = |v: f64, planes: [f64; 2]| planes.iter().any(|q| (v - q).abs() < 1e-12 * 0.2);
+    for p in out.positions() {
+        let n = usize::from(on(p.x, [-0.1, 0.1]))
+            + usize::from(on(p.y, [-0.1, 0.1]))
+            + usize::from(on(p.z, [0.0, 0.2]));
+        assert!(n >= 1, "vertex {p:?} off the cube");
+    }
+    assert!(!out.feature_edges().is_empty());
+    for e in out.feature_edges() {
+        for v in [e.a, e.b] {
+            let p = out.position(v);
+            let n = usize::from(on(p.x, [-0.1, 0.1]))
+                + usize::from(on(p.y, [-0.1, 0.1]))
+                + usize::from(on(p.z, [0.0, 0.2]));
+            assert!(n >= 2, "feature vertex {p:?} off the cube edges");
+        }
+    }
+    // 12 edges of 0.2 m at about L = 0.02 m.
+    let fe = out.feature_edges().len();
+    assert!((90..=170).contains(&fe), "{fe} feature edges");
+    assert!((out.area() - cube.area()).abs() < 1e-9 * cube.area());
+    assert!((out.signed_volume() - cube.signed_volume()).abs() < 1e-9 * cube.signed_volume());
+    assert!(rep.after.quality.median >= 0.45, "{:?}", rep.after.quality);
+}
+
+#[test]
+fn uv_sphere_poles_get_regular() {
+    let sphere = uv_sphere(0.1, 64, 24);
+    assert!(sphere.signed_volume() > 0.0);
+    let l = 0.01;
+    let (out, rep) = run(&sphere, l);
+    assert_clean(&out, true);
+    assert_eq!(rep.corners, 0);
+    assert!(rep.before.valence.max >= 64);
+    assert!(rep.after.valence.max <= 9, "{:?}", rep.after.valence);
+    assert!(rep.after.valence.variance < rep.before.valence.variance);
+    assert!(rep.after.valence.variance <= 0.6, "{:?}", rep.after.valence);
+    assert!(
+        (rep.after.valence.mean - 6.0).abs() < 0.05,
+        "{:?}",
+        rep.after.valence
+    );
+    assert!(rep.after.quality.median >= 0.45, "{:?}", rep.after.quality);
+    assert!(rep.after.quality.p5 >= 0.3, "{:?}", rep.after.quality);
+    let da = (out.area() - sphere.area()).abs() / sphere.area();
+    assert!(da < 0.01, "area changed by {da}");
+    assert!(
+        rep.max_vertex_distance_m < 0.01 * l,
+        "{}",
+        rep.max_vertex_distance_m
+    );
+    // Edge lengths near the target.
+    assert!(
+        (rep.after.edge_length.mean - l).abs() < 0.25 * l,
+        "{:?}",
+        rep.after.edge_length
+    );
+}
+
+#[test]
+fn sliver_strip_keeps_boundary_and_improves() {
+    let strip = sliver_strip(0.5, 0.05, 200, 4);
+    let l = 0.01;
+    let (out, rep) = run(&strip, l);
+    assert_clean(&out, false);
+    assert_eq!(rep.after.boundary_loops, rep.before.boundary_loops);
+    assert_eq!(rep.after.components, 1);
+    assert!(boundary_deviation(&strip, &out) < 1e-12);
+    // The four rectangle corners stay.
+    for c in [
+        Point3::new(0.0, 0.0, 0.0),
+        Point3::new(0.5, 0.0, 0.0),
+        Point3::new(0.0, 0.05, 0.0),
+        Point3::new(0.5, 0.05, 0.0),
+    ] {
+        assert!(out.positions().contains(&c), "corner {c:?} lost");
+    }
+    assert!(rep.before.quality.median < 0.1, "{:?}", rep.before.quality);
+    assert!(rep.after.quality.median >= 0.45, "{:?}", rep.after.quality);
+    assert!(rep.after.valence.variance < rep.before.valence.variance);
+    assert!((out.area() - strip.area()).abs() < 1e-9 * strip.area());
+    assert!(out.positions().iter().all(|p| p.z == 0.0));
+}
+
+#[test]
+fn hood_is_open_and_boundary_stays() {
+    let hood = shape(ShapeKind::Hood, 3000);
+    let l = 0.03;
+    let (out, rep) = run(&hood, l);
+    assert_clean(&out, false);
+    assert_eq!(rep.after.boundary_loops, 1);
+    assert_eq!(rep.after.components, 1);
+    assert!(boundary_deviation(&hood, &out) < 1e-9);
+    let da = (out.area() - hood.area()).abs() / hood.area();
+    assert!(da < 0.01, "area changed by {da}");
+    assert!(
+        rep.max_vertex_distance_m < 0.01 * l,
+        "{}",
+        rep.max_vertex_distance_m
+    );
+    assert!(rep.after.quality.median >= 0.45, "{:?}", rep.after.quality);
+}
+
+#[test]
+fn torus_smooth_area_and_distance() {
+    let torus = shape(ShapeKind::Torus, 4000);
+    let l = 0.015;
+    let (out, rep) = run(&torus, l);
+    assert_clean(&out, true);
+    let da = (out.area() - torus.area()).abs() / torus.area();
+    assert!(da < 0.01, "area changed by {da}");
+    assert!(
+        rep.max_vertex_distance_m < 0.01 * l,
+        "{}",
+        rep.max_vertex_distance_m
+    );
+    assert!(rep.after.quality.median >= 0.45, "{:?}", rep.after.quality);
+    assert!(rep.after.valence.variance < 0.6, "{:?}", rep.after.valence);
+}
+
+#[test]
+#[ignore = "fails on the recovered work in progress: issue 5 must make it pass"]
+fn demonstrator_keeps_cad_faces() {
+    let demo = shape(ShapeKind::Demonstrator, 6000);
+    let l = 0.01;
+    let (out, rep) = run(&demo, l);
+    assert_clean(&out, true);
+    assert_eq!(rep.after.components, 1);
+    let cad = out.cad_faces().unwrap();
+    let mut ids: Vec<u32> = cad.iter().map(|c| c.0).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids, vec![0, 1, 2, 3]);
+    for f in out.face_ids() {
+        let t = out.triangle(f);
+        match cad[f.idx()].0 {
+            0 => assert!(t.iter().all(|p| p.z.abs() < 1e-12), "bottom face off z = 0"),
+            1 => assert!(
+                t.iter()
+                    .all(|p| ((p.x * p.x + p.y * p.y).sqrt() - 0.2).abs() < 1e-3),
+                "rim face off the rim"
+            ),
+            2 => assert!(
+                t.iter().all(|p| (p.z - 0.035).abs() < 1e-12),
+                "disc top off plane"
+            ),
+            _ => {}
+        }
+    }
+    let da = (out.area() - demo.area()).abs() / demo.area();
+    assert!(da < 0.01, "area changed by {da}");
+    assert!(rep.after.quality.median >= 0.45, "{:?}", rep.after.quality);
+}
+
+#[test]
+fn deterministic() {
+    let demo = shape(ShapeKind::Demonstrator, 3000);
+    let (a, _) = run(&demo, 0.015);
+    let (b, _) = run(&demo, 0.015);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn bad_options_are_errors() {
+    let cube = shape(ShapeKind::Cube, 100);
+    let mut w = Warnings::new();
+    for l in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let r = remesh(
+            &cube,
+            &RemeshOptions::default().with_target_edge_length(l),
+            &mut w,
+        );
+        assert!(
+            matches!(r, Err(RemeshError::InvalidTargetLength { .. })),
+            "{l}"
+        );
+    }
+    let r = remesh(
+        &cube,
+        &RemeshOptions::default().with_target_edge_length(1e-6),
+        &mut w,
+    );
+    assert!(matches!(r, Err(RemeshError::TooManyTriangles { .. })));
+    let r = remesh(
+        &cube,
+        &RemeshOptions::default().with_feature_angle(-1.0),
+        &mut w,
+    );
+    assert!(matches!(r, Err(RemeshError::InvalidFeatureAngle { .. })));
+    let empty = TriMesh::default();
+    let r = remesh(
+        &empty,
+        &RemeshOptions::default().with_target_edge_length(0.01),
+        &mut w,
+    );
+    assert!(matches!(r, Err(RemeshError::EmptyMesh)));
+}
+
+#[test]
+fn default_length_is_one_percent_of_the_diagonal() {
+    let torus = shape(ShapeKind::Torus, 2000);
+    let d = torus.bounding_box().unwrap().diagonal();
+    let (_, rep) = remesh(
+        &torus,
+        &RemeshOptions::default().with_iterations(1),
+        &mut Warnings::new(),
+    )
+    .unwrap();
+    assert!((rep.target_edge_length_m - 0.01 * d).abs() < 1e-15);
+    assert_eq!(rep.iterations.len(), 1);
+}

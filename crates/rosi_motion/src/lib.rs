@@ -1,0 +1,1 @@
+//! RoSi3D motion planning (work in progress: see issue 7).

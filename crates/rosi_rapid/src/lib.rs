@@ -1,0 +1,1 @@
+//! RoSi3D RAPID export (work in progress: see issue 7).

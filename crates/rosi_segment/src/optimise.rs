@@ -1,0 +1,352 @@
+//! Patch optimisation: tiny-patch merging, hole cuts, connected components, final numbering.
+
+use std::collections::{BTreeMap, VecDeque};
+
+use rosi_core::mesh::{Topology, TriMesh};
+use rosi_core::{FaceId, PatchId, VertexId, Warnings};
+
+use crate::frame::{mean_normal, patch_frame};
+use crate::grow::{Context, Labels};
+use crate::{Patch, SegmentOptions, Segmentation, STAGE};
+
+/// The faces of every label, in increasing face order.
+fn members(labels: &Labels) -> Vec<Vec<FaceId>> {
+    let mut m = vec![Vec::new(); labels.reference.len()];
+    for (fi, l) in labels.face.iter().enumerate() {
+        if let Some(l) = l {
+            m[*l as usize].push(FaceId::from_idx(fi));
+        }
+    }
+    m
+}
+
+/// Merge patches below the minimum area into the neighbour with the longest shared border whose
+/// reference normal admits all their faces.
+pub(crate) fn merge_tiny(
+    ctx: &Context<'_>,
+    opts: &SegmentOptions,
+    labels: &mut Labels,
+    warnings: &mut Warnings,
+) {
+    let cos_ref = opts.max_reference_deviation.cos();
+    let mut mem = members(labels);
+    let mut area: Vec<f64> = mem
+        .iter()
+        .map(|fs| fs.iter().map(|&f| ctx.mesh.face_area(f)).sum())
+        .collect();
+    let mut order: Vec<(f64, u32)> = area
+        .iter()
+        .enumerate()
+        .filter(|(l, a)| **a < opts.min_patch_area && !mem[*l].is_empty())
+        .map(|(l, a)| (*a, u32::try_from(l).unwrap_or(u32::MAX)))
+        .collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut kept = 0usize;
+    let mut kept_area = 0.0;
+    for &(_, l) in &order {
+        let li = l as usize;
+        if mem[li].is_empty() || area[li] >= opts.min_patch_area {
+            continue;
+        }
+        let mut shared: BTreeMap<u32, f64> = BTreeMap::new();
+        for &f in &mem[li] {
+            for e in ctx.topo.face_edges(f) {
+                for &g in ctx.topo.edge_faces(e) {
+                    if let Some(m) = labels.face[g.idx()] {
+                        if m != l {
+                            let k = ctx.topo.edge(e);
+                            let len = (ctx.mesh.position(k.a) - ctx.mesh.position(k.b)).norm();
+                            *shared.entry(m).or_insert(0.0) += len;
+                        }
+                    }
+                }
+            }
+        }
+        let mut cands: Vec<(f64, u32)> = shared.into_iter().map(|(m, len)| (len, m)).collect();
+        cands.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let target = cands.into_iter().map(|(_, m)| m).find(|&m| {
+            let r = labels.reference[m as usize];
+            mem[li]
+                .iter()
+                .all(|&f| ctx.normals[f.idx()].is_none_or(|n| n.dot(&r) > cos_ref))
+        });
+        match target {
+            Some(m) => {
+                let moved = std::mem::take(&mut mem[li]);
+                for &f in &moved {
+                    labels.face[f.idx()] = Some(m);
+                }
+                let mi = m as usize;
+                mem[mi].extend(moved);
+                mem[mi].sort_unstable();
+                area[mi] += area[li];
+                area[li] = 0.0;
+            }
+            None => {
+                kept += 1;
+                kept_area += area[li];
+            }
+        }
+    }
+    if kept > 0 {
+        warnings.push(
+            STAGE,
+            "tiny-patch-kept",
+            format!(
+                "{kept} patch(es) below the minimum area {:.1} cm² kept ({:.1} cm² in all): no neighbour's reference normal admits their faces",
+                opts.min_patch_area * 1e4,
+                kept_area * 1e4
+            ),
+        );
+    }
+}
+
+/// Split every label into edge-connected components (the component with the smallest face keeps
+/// the label). Returns whether anything was split.
+fn split_components(ctx: &Context<'_>, labels: &mut Labels) -> bool {
+    let nf = labels.face.len();
+    let mut seen = vec![false; nf];
+    let mut first_of_label = vec![true; labels.reference.len()];
+    let mut split = false;
+    for start in 0..nf {
+        let Some(l) = labels.face[start] else {
+            continue;
+        };
+        if seen[start] {
+            continue;
+        }
+        let target = if first_of_label[l as usize] {
+            first_of_label[l as usize] = false;
+            l
+        } else {
+            split = true;
+            let reference = labels.reference[l as usize];
+            labels.add(reference, FaceId::from_idx(start))
+        };
+        let mut queue = VecDeque::from([FaceId::from_idx(start)]);
+        seen[start] = true;
+        while let Some(f) = queue.pop_front() {
+            labels.face[f.idx()] = Some(target);
+            for e in ctx.topo.face_edges(f) {
+                for &g in ctx.topo.edge_faces(e) {
+                    let gi = g.idx();
+                    if !seen[gi] && labels.face[gi] == Some(l) {
+                        seen[gi] = true;
+                        queue.push_back(g);
+                    }
+                }
+            }
+        }
+    }
+    split
+}
+
+/// The boundary of a patch: its loops (as global vertex ids) and its Euler characteristic.
+struct Boundary {
+    loops: Vec<Vec<VertexId>>,
+    euler: i64,
+}
+
+fn boundary(mesh: &TriMesh, faces: &[FaceId], map: &mut [u32]) -> Boundary {
+    let mut local_to_global: Vec<VertexId> = Vec::new();
+    let mut local_faces: Vec<[VertexId; 3]> = Vec::with_capacity(faces.len());
+    for &f in faces {
+        let fv = mesh.face(f).map(|v| {
+            let slot = &mut map[v.idx()];
+            if *slot == u32::MAX {
+                *slot = u32::try_from(local_to_global.len()).unwrap_or(u32::MAX);
+                local_to_global.push(v);
+            }
+            VertexId(*slot)
+        });
+        local_faces.push(fv);
+    }
+    for v in &local_to_global {
+        map[v.idx()] = u32::MAX;
+    }
+    let positions = local_to_global.iter().map(|&v| *mesh.position(v)).collect();
+    let sub = TriMesh::new_unchecked(positions, local_faces);
+    let topo = Topology::build(&sub);
+    let loops = topo
+        .boundary_loops()
+        .into_iter()
+        .map(|l| {
+            l.vertices
+                .iter()
+                .map(|v| local_to_global[v.idx()])
+                .collect()
+        })
+        .collect();
+    let to_i64 = |n: usize| i64::try_from(n).unwrap_or(i64::MAX);
+    let euler = to_i64(local_to_global.len()) - to_i64(topo.edge_count()) + to_i64(faces.len());
+    Boundary { loops, euler }
+}
+
+/// Whether a patch is a topological disc (one boundary loop, Euler characteristic 1).
+fn is_disc(b: &Boundary) -> bool {
+    b.loops.len() == 1 && b.euler == 1
+}
+
+/// Cut patches with holes along their sweep direction through every hole, then split into
+/// components; repeat until no patch has a hole (or the rounds run out).
+pub(crate) fn split_holes(
+    ctx: &Context<'_>,
+    opts: &SegmentOptions,
+    labels: &mut Labels,
+    warnings: &mut Warnings,
+) {
+    let mesh = ctx.mesh;
+    let mut map = vec![u32::MAX; mesh.vertex_count()];
+    split_components(ctx, labels);
+    for _round in 0..opts.max_split_rounds {
+        let mem = members(labels);
+        let mut changed = false;
+        for (l, faces) in mem.iter().enumerate() {
+            if faces.is_empty() {
+                continue;
+            }
+            let b = boundary(mesh, faces, &mut map);
+            if is_disc(&b) {
+                continue;
+            }
+            let reference = labels.reference[l];
+            let Some(frame) = patch_frame(mesh, faces, &reference) else {
+                continue;
+            };
+            let vcoord = |p: &rosi_core::math::Point3| frame.local(p)[1];
+            let centroid_v: Vec<f64> = faces
+                .iter()
+                .map(|&f| vcoord(&mesh.face_centroid(f)))
+                .collect();
+            let mut cuts: Vec<f64> = Vec::new();
+            if b.loops.len() >= 2 {
+                // The outer loop spans the largest box in (u, v); every other loop is a hole.
+                let boxes: Vec<[f64; 4]> = b
+                    .loops
+                    .iter()
+                    .map(|lp| {
+                        let mut bx = [f64::MAX, f64::MIN, f64::MAX, f64::MIN];
+                        for v in lp {
+                            let c = frame.local(mesh.position(*v));
+                            bx = [
+                                bx[0].min(c[0]),
+                                bx[1].max(c[0]),
+                                bx[2].min(c[1]),
+                                bx[3].max(c[1]),
+                            ];
+                        }
+                        bx
+                    })
+                    .collect();
+                let area = |bx: &[f64; 4]| (bx[1] - bx[0]) * (bx[3] - bx[2]);
+                let mut outer = 0;
+                for (i, bx) in boxes.iter().enumerate() {
+                    if area(bx) > area(&boxes[outer]) {
+                        outer = i;
+                    }
+                }
+                for (i, bx) in boxes.iter().enumerate() {
+                    if i != outer {
+                        cuts.push(0.5 * (bx[2] + bx[3]));
+                    }
+                }
+            }
+            let mut bands = band_of(&centroid_v, &mut cuts);
+            if bands.iter().all(|&b| b == bands[0]) {
+                // No hole to cut through (a handle, a closed piece) or the cuts missed every
+                // face: halve the patch at the median.
+                let mut sorted = centroid_v.clone();
+                sorted.sort_by(f64::total_cmp);
+                let mut median = vec![sorted[sorted.len() / 2]];
+                bands = band_of(&centroid_v, &mut median);
+                if bands.iter().all(|&b| b == bands[0]) {
+                    continue;
+                }
+            }
+            changed = true;
+            let mut new_label: BTreeMap<usize, u32> = BTreeMap::new();
+            for (&f, &band) in faces.iter().zip(&bands) {
+                if band == bands[0] {
+                    continue;
+                }
+                let nl = *new_label
+                    .entry(band)
+                    .or_insert_with(|| labels.add(reference, f));
+                labels.face[f.idx()] = Some(nl);
+            }
+        }
+        let split = split_components(ctx, labels);
+        if !changed && !split {
+            break;
+        }
+    }
+    let left = members(labels)
+        .iter()
+        .filter(|fs| !fs.is_empty() && !is_disc(&boundary(mesh, fs, &mut map)))
+        .count();
+    if left > 0 {
+        warnings.push(
+            STAGE,
+            "patch-not-simply-connected",
+            format!(
+                "{left} patch(es) still have holes after {} rounds of cutting",
+                opts.max_split_rounds
+            ),
+        );
+    }
+}
+
+/// The band of every value between sorted, deduplicated cut positions.
+fn band_of(values: &[f64], cuts: &mut Vec<f64>) -> Vec<usize> {
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup_by(|a, b| (*a - *b).abs() <= 1e-9);
+    values
+        .iter()
+        .map(|v| cuts.partition_point(|c| c < v))
+        .collect()
+}
+
+/// Compact the labels into numbered patches ordered by their smallest face.
+pub(crate) fn finish(ctx: &Context<'_>, labels: &Labels) -> Segmentation {
+    let mem = members(labels);
+    let mut order: Vec<usize> = (0..mem.len()).filter(|&l| !mem[l].is_empty()).collect();
+    order.sort_by_key(|&l| mem[l][0]);
+    let mut id_of_label = vec![None; mem.len()];
+    let mut patches = Vec::with_capacity(order.len());
+    for (i, &l) in order.iter().enumerate() {
+        let id = PatchId::from_idx(i);
+        id_of_label[l] = Some(id);
+        let faces = mem[l].clone();
+        let reference = labels.reference[l];
+        let (mean, area) = mean_normal(ctx.mesh, &faces);
+        let seed = if faces.binary_search(&labels.seed[l]).is_ok() {
+            labels.seed[l]
+        } else {
+            faces[0]
+        };
+        patches.push(Patch {
+            id,
+            faces,
+            area,
+            mean_normal: mean.unwrap_or(reference),
+            reference_normal: reference,
+            seed,
+        });
+    }
+    let patch_of_face: Vec<Option<PatchId>> = labels
+        .face
+        .iter()
+        .map(|l| l.and_then(|l| id_of_label[l as usize]))
+        .collect();
+    let excluded = patch_of_face
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.is_none())
+        .map(|(i, _)| FaceId::from_idx(i))
+        .collect();
+    Segmentation {
+        patch_of_face,
+        patches,
+        excluded,
+    }
+}

@@ -1,0 +1,264 @@
+#![doc = include_str!("../README.md")]
+
+mod api;
+mod cell;
+mod folder;
+mod frontend;
+mod guard;
+
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use axum::routing::get;
+use axum::Router;
+use thiserror::Error;
+
+pub use cell::{
+    cell_view, pose_view, CellView, LinkPoseView, PoseView, RobotView, ShapeView, SolidView,
+    TableView, ToolView,
+};
+pub use folder::{check_output_folder, safe_relative_path};
+pub use frontend::{Frontend, FALLBACK_HTML, FRONTEND_EMBEDDED};
+
+/// The port `rosi3d serve` listens on unless told otherwise.
+pub const DEFAULT_PORT: u16 = 8787;
+
+/// How to serve an output folder.
+#[derive(Clone, Debug)]
+pub struct ServeOptions {
+    /// The output folder (written by `rosi3d demo` / `rosi3d plan`); must hold `report.json`.
+    /// Default: `out/demo`.
+    pub root: PathBuf,
+    /// The address to listen on. Default: `127.0.0.1` (loopback only).
+    pub host: IpAddr,
+    /// The port; 0 lets the system pick a free one ([`Server::local_addr`] tells which).
+    /// Default: [`DEFAULT_PORT`].
+    pub port: u16,
+    /// Where the front end's files come from. Default: [`Frontend::Embedded`].
+    pub frontend: Frontend,
+}
+
+impl Default for ServeOptions {
+    fn default() -> Self {
+        Self {
+            root: PathBuf::from("out/demo"),
+            host: IpAddr::V4(Ipv4Addr::LOCALHOST),
+            port: DEFAULT_PORT,
+            frontend: Frontend::Embedded,
+        }
+    }
+}
+
+/// Why the web app cannot start or stopped.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum WebError {
+    /// The folder to serve does not exist or is not a folder.
+    #[error("output folder not found: {}", path.display())]
+    NoFolder {
+        /// The folder asked for.
+        path: PathBuf,
+    },
+    /// The folder has no `report.json`, so it is not an output folder of `rosi3d`.
+    #[error(
+        "not an output folder (no report.json; write one with `rosi3d demo --out DIR` or \
+         `rosi3d plan ... --out DIR`): {}",
+        path.display()
+    )]
+    NotOutputFolder {
+        /// The folder asked for.
+        path: PathBuf,
+    },
+    /// Options that cannot work, e.g. port 0 for [`router`] (only [`Server::bind`] can pick a
+    /// port).
+    #[error("invalid options: {0}")]
+    InvalidOptions(String),
+    /// The address could not be bound (in use, not allowed).
+    #[error("cannot listen on {addr}: {source}")]
+    Bind {
+        /// The address.
+        addr: SocketAddr,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The server failed while running.
+    #[error("server failed: {0}")]
+    Serve(#[source] std::io::Error),
+}
+
+/// Shared state of the handlers.
+#[derive(Clone, Debug)]
+pub(crate) struct AppState(Arc<Inner>);
+
+#[derive(Debug)]
+pub(crate) struct Inner {
+    /// The served folder, canonical.
+    pub(crate) root: PathBuf,
+    /// Accepted `Host` header values (lower case, with port).
+    pub(crate) allowed_hosts: Vec<String>,
+    /// Where the front end comes from.
+    pub(crate) frontend: Frontend,
+}
+
+impl std::ops::Deref for AppState {
+    type Target = Inner;
+    fn deref(&self) -> &Inner {
+        &self.0
+    }
+}
+
+/// The `Host` header values the server answers to for `host:port`: `127.0.0.1:PORT`,
+/// `localhost:PORT` and `[::1]:PORT`, plus the bound address itself when it is neither loopback
+/// nor unspecified (port 80 may also come without `:80`).
+#[must_use]
+pub fn allowed_hosts(host: IpAddr, port: u16) -> Vec<String> {
+    let mut names = vec![
+        "127.0.0.1".to_owned(),
+        "localhost".to_owned(),
+        "[::1]".to_owned(),
+    ];
+    if !host.is_loopback() && !host.is_unspecified() {
+        names.push(match host {
+            IpAddr::V4(a) => a.to_string(),
+            IpAddr::V6(a) => format!("[{a}]"),
+        });
+    }
+    let mut out: Vec<String> = names.iter().map(|n| format!("{n}:{port}")).collect();
+    if port == 80 {
+        out.extend(names);
+    }
+    out
+}
+
+/// The web app for `opts.root` as an axum [`Router`] (no socket): tests drive it in-process,
+/// [`Server`] runs it. Every request passes the Host/Origin check for `opts.host:opts.port`.
+///
+/// Endpoints (all read-only; lengths in mm, angles in degrees, quaternions `[w, x, y, z]`):
+/// `GET /api/report`, `/api/workpiece.stl`, `/api/files`, `/api/file/{path}`, `/api/cell`,
+/// `/api/robot/{task}/pose?joints=j1,…,j6`, and the front end at `/`.
+///
+/// # Errors
+/// [`WebError::NoFolder`], [`WebError::NotOutputFolder`], and [`WebError::InvalidOptions`] for
+/// port 0.
+pub fn router(opts: &ServeOptions) -> Result<Router, WebError> {
+    if opts.port == 0 {
+        return Err(WebError::InvalidOptions(
+            "the router needs the real port for its Host check (port 0 is resolved by \
+             Server::bind)"
+                .to_owned(),
+        ));
+    }
+    let root = check_output_folder(&opts.root)?;
+    let state = AppState(Arc::new(Inner {
+        root,
+        allowed_hosts: allowed_hosts(opts.host, opts.port),
+        frontend: opts.frontend.clone(),
+    }));
+    Ok(Router::new()
+        .route("/api/report", get(api::report))
+        .route("/api/workpiece.stl", get(api::workpiece))
+        .route("/api/files", get(api::files))
+        .route("/api/file/{*path}", get(api::file))
+        .route("/api/cell", get(api::cell))
+        .route("/api/robot/{task}/pose", get(api::pose))
+        .fallback(frontend::asset)
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            guard::check_host_origin,
+        ))
+        .with_state(state))
+}
+
+/// A bound, not yet running web app.
+#[derive(Debug)]
+pub struct Server {
+    listener: std::net::TcpListener,
+    addr: SocketAddr,
+    router: Router,
+}
+
+impl Server {
+    /// Check the folder and bind the socket (port 0 picks a free port).
+    ///
+    /// # Errors
+    /// As [`router`], plus [`WebError::Bind`].
+    pub fn bind(opts: &ServeOptions) -> Result<Self, WebError> {
+        check_output_folder(&opts.root)?;
+        let want = SocketAddr::new(opts.host, opts.port);
+        let listener = std::net::TcpListener::bind(want)
+            .map_err(|source| WebError::Bind { addr: want, source })?;
+        let addr = listener
+            .local_addr()
+            .map_err(|source| WebError::Bind { addr: want, source })?;
+        listener
+            .set_nonblocking(true)
+            .map_err(|source| WebError::Bind { addr, source })?;
+        let router = router(&ServeOptions {
+            port: addr.port(),
+            ..opts.clone()
+        })?;
+        Ok(Self {
+            listener,
+            addr,
+            router,
+        })
+    }
+
+    /// The bound address.
+    #[must_use]
+    pub fn local_addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    /// The address to open in a browser (`http://127.0.0.1:PORT/` for a loopback or unspecified
+    /// bind address).
+    #[must_use]
+    pub fn url(&self) -> String {
+        let ip = self.addr.ip();
+        if ip.is_loopback() || ip.is_unspecified() {
+            format!("http://127.0.0.1:{}/", self.addr.port())
+        } else {
+            format!("http://{}/", self.addr)
+        }
+    }
+
+    /// Serve until Ctrl-C, then finish the open requests and return.
+    ///
+    /// # Errors
+    /// [`WebError::Serve`] when the runtime or the socket fails.
+    pub fn run(self) -> Result<(), WebError> {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .map_err(WebError::Serve)?;
+        rt.block_on(async move {
+            let listener =
+                tokio::net::TcpListener::from_std(self.listener).map_err(WebError::Serve)?;
+            axum::serve(listener, self.router)
+                .with_graceful_shutdown(shutdown_signal())
+                .await
+                .map_err(WebError::Serve)
+        })
+    }
+}
+
+async fn shutdown_signal() {
+    // SIGTERM keeps its default action (the process ends at once); Ctrl-C finishes open
+    // requests first.
+    let _ = tokio::signal::ctrl_c().await;
+}
+
+/// Serve `opts.root` until Ctrl-C: [`Server::bind`] then [`Server::run`].
+///
+/// # Errors
+/// As [`Server::bind`] and [`Server::run`].
+pub fn serve(opts: &ServeOptions) -> Result<(), WebError> {
+    Server::bind(opts)?.run()
+}
+
+/// The canonical form of `dir` if it exists (used by the folder checks).
+pub(crate) fn canonical_dir(dir: &Path) -> Option<PathBuf> {
+    let c = dir.canonicalize().ok()?;
+    c.is_dir().then_some(c)
+}
