@@ -28,15 +28,29 @@ pub struct SegmentOptions {
     /// Patches smaller than this are merged into their best neighbour (m²). Default
     /// 0.0025 m² = (default spray radius 50 mm)².
     pub min_patch_area: f64,
-    /// Faces with `n · up` below this are not paintable (they face the holder) and get no
-    /// patch; `None` keeps every face. Default `Some(-0.5)` (more than 120° from up).
+    /// Faces with `n · up` below this are not paintable (they face down towards the holder,
+    /// where the guns working from above cannot aim) and get no patch; `None` keeps every face
+    /// that is not resting on the holder. Default `Some(-0.5)` (more than 120° from up).
     pub down_facing_limit: Option<f64>,
+    /// Faces resting on the holder are never paintable: `n · up < −cos(contact_angle)` and every
+    /// vertex within [`SegmentOptions::contact_tolerance`] of the table top (rad). Default 5°.
+    pub contact_angle: f64,
+    /// Height band above the table top in which a face counts as resting on it (m). Default
+    /// 1 mm.
+    pub contact_tolerance: f64,
+    /// Height of the table top along `up` (m); `None`: the lowest vertex of the mesh (a part
+    /// placed on its holder rests on it). Default `None`.
+    pub table_height: Option<f64>,
+    /// Boundary wiggles of a patch along its sweep direction smaller than this are ignored by
+    /// the sliceability check (m); the check uses at least twice the mean edge length of the
+    /// mesh, because region-grown borders are jagged by about one edge. Default 10 mm.
+    pub monotone_tolerance: f64,
     /// The up direction of the part on its holder (unit). Default +z.
     pub up: Vector3,
     /// Restrict painting to these CAD faces (ignored, with a warning, when the mesh carries no
     /// CAD face ids). Default `None`: every face.
     pub cad_faces: Option<Vec<CadFaceId>>,
-    /// Rounds of hole cutting before giving up on a patch (with a warning). Default 6.
+    /// Rounds of hole cutting before giving up on a patch (with a warning). Default 8.
     pub max_split_rounds: usize,
 }
 
@@ -47,9 +61,13 @@ impl Default for SegmentOptions {
             max_reference_deviation: deg(90.0),
             min_patch_area: 0.0025,
             down_facing_limit: Some(-0.5),
+            contact_angle: deg(5.0),
+            contact_tolerance: 0.001,
+            table_height: None,
+            monotone_tolerance: 0.010,
             up: Vector3::z(),
             cad_faces: None,
-            max_split_rounds: 6,
+            max_split_rounds: 8,
         }
     }
 }
@@ -123,8 +141,11 @@ impl Segmentation {
 
 /// Split `mesh` into patches that are good for raster paths.
 ///
-/// 1. Faces facing the holder ([`SegmentOptions::down_facing_limit`]) or outside the selected CAD
-///    faces are excluded.
+/// 1. Not paintable, so excluded: faces resting on the holder (facing down within
+///    [`SegmentOptions::contact_angle`] and within [`SegmentOptions::contact_tolerance`] of the
+///    table top — always), faces facing down more than [`SegmentOptions::down_facing_limit`]
+///    allows, and faces outside the selected CAD faces. Give the mesh in the world (holder)
+///    frame, so that `up` is the table normal.
 /// 2. Region growing over edge-adjacent triangles, never across feature edges, while the angle
 ///    between neighbours stays below the angle tolerance and the angle to the patch's reference
 ///    normal below [`SegmentOptions::max_reference_deviation`]. Seeds are taken flattest first
@@ -135,8 +156,11 @@ impl Segmentation {
 ///    with the longest shared border whose reference normal admits all their faces (they may
 ///    cross feature edges here); a tiny patch without such a neighbour stays (warning).
 /// 4. Patch optimisation: a patch with inner boundary loops (holes) is cut along its sweep
-///    direction (the frame's `u`) through the middle of every hole, then every patch is split
-///    into edge-connected components; repeated until no patch has a hole.
+///    direction (the frame's `u`) through the middle of every hole; a hole-free patch whose
+///    border is not monotone along `u` (a cutting plane perpendicular to `u` would cross the
+///    border more than twice, beyond [`SegmentOptions::monotone_tolerance`]) is cut along `u`
+///    through every extra extremum; then every patch is split into edge-connected components;
+///    repeated until every patch is a sliceable disc.
 ///
 /// Deterministic: the same mesh and options give the same segmentation.
 ///
@@ -160,13 +184,23 @@ pub fn segment(mesh: &TriMesh, opts: &SegmentOptions, warnings: &mut Warnings) -
     // 1. Paintable faces.
     let up = opts.up.try_normalize(1e-300).unwrap_or_else(Vector3::z);
     let mut paintable = vec![true; nf];
-    if let Some(limit) = opts.down_facing_limit {
-        for (p, n) in paintable.iter_mut().zip(&normals) {
-            if let Some(n) = n {
-                if n.dot(&up) < limit {
-                    *p = false;
-                }
-            }
+    let table = opts.table_height.unwrap_or_else(|| {
+        mesh.positions()
+            .iter()
+            .map(|p| p.coords.dot(&up))
+            .fold(f64::INFINITY, f64::min)
+    });
+    let cos_contact = opts.contact_angle.cos();
+    for (f, (p, n)) in paintable.iter_mut().zip(&normals).enumerate() {
+        let Some(n) = n else { continue };
+        let h = n.dot(&up);
+        let on_holder = h < -cos_contact
+            && mesh
+                .face(FaceId::from_idx(f))
+                .iter()
+                .all(|&v| mesh.position(v).coords.dot(&up) - table <= opts.contact_tolerance);
+        if on_holder || opts.down_facing_limit.is_some_and(|limit| h < limit) {
+            *p = false;
         }
     }
     if let Some(sel) = &opts.cad_faces {

@@ -5,7 +5,7 @@ use std::collections::{BTreeMap, VecDeque};
 use rosi_core::mesh::{Topology, TriMesh};
 use rosi_core::{FaceId, PatchId, VertexId, Warnings};
 
-use crate::frame::{mean_normal, patch_frame};
+use crate::frame::{mean_normal, patch_frame, PatchFrame};
 use crate::grow::{Context, Labels};
 use crate::{Patch, SegmentOptions, Segmentation, STAGE};
 
@@ -187,8 +187,84 @@ fn is_disc(b: &Boundary) -> bool {
     b.loops.len() == 1 && b.euler == 1
 }
 
-/// Cut patches with holes along their sweep direction through every hole, then split into
-/// components; repeat until no patch has a hole (or the rounds run out).
+/// The mean edge length of `mesh` (0 for a mesh without faces).
+fn mean_edge_length(mesh: &TriMesh) -> f64 {
+    let mut sum = 0.0;
+    for f in mesh.face_ids() {
+        let [a, b, c] = mesh.triangle(f);
+        sum += (b - a).norm() + (c - b).norm() + (a - c).norm();
+    }
+    if mesh.face_count() == 0 {
+        0.0
+    } else {
+        sum / (3.0 * mesh.face_count() as f64)
+    }
+}
+
+/// The `v` coordinates through which a disc patch with border loop `lp` must be cut along `u`
+/// so that every cutting plane perpendicular to `u` crosses its border at most twice: the
+/// extrema of `u` along the border beyond the global minimum and maximum, after dropping
+/// wiggles smaller than `tol`. Empty when the border is monotone.
+pub(crate) fn monotone_cuts(
+    mesh: &TriMesh,
+    lp: &[VertexId],
+    frame: &PatchFrame,
+    tol: f64,
+) -> Vec<f64> {
+    let n = lp.len();
+    if n < 4 {
+        return Vec::new();
+    }
+    let uv: Vec<[f64; 3]> = lp.iter().map(|v| frame.local(mesh.position(*v))).collect();
+    let mut start = 0;
+    for (i, c) in uv.iter().enumerate() {
+        if c[0] < uv[start][0] {
+            start = i;
+        }
+    }
+    // Zig-zag with hysteresis: extrema alternate min, max, min, ...; the first is the global min.
+    let mut extrema: Vec<usize> = vec![start];
+    let mut looking_max = true;
+    let mut cand = start;
+    for k in 1..=n {
+        let i = (start + k) % n;
+        let (u, cu) = (uv[i][0], uv[cand][0]);
+        if looking_max {
+            if u > cu {
+                cand = i;
+            } else if u < cu - tol {
+                extrema.push(cand);
+                looking_max = false;
+                cand = i;
+            }
+        } else if u < cu {
+            cand = i;
+        } else if u > cu + tol {
+            extrema.push(cand);
+            looking_max = true;
+            cand = i;
+        }
+    }
+    if extrema.len() <= 2 {
+        return Vec::new();
+    }
+    let mut global_max = extrema[1];
+    for &e in extrema.iter().skip(1).step_by(2) {
+        if uv[e][0] > uv[global_max][0] {
+            global_max = e;
+        }
+    }
+    extrema
+        .iter()
+        .skip(1)
+        .filter(|&&e| e != global_max)
+        .map(|&e| uv[e][1])
+        .collect()
+}
+
+/// Cut patches with holes along their sweep direction through every hole, and patches whose
+/// border is not monotone along the sweep direction through every extra extremum, then split
+/// into components; repeat until every patch is a sliceable disc (or the rounds run out).
 pub(crate) fn split_holes(
     ctx: &Context<'_>,
     opts: &SegmentOptions,
@@ -196,6 +272,7 @@ pub(crate) fn split_holes(
     warnings: &mut Warnings,
 ) {
     let mesh = ctx.mesh;
+    let tol = opts.monotone_tolerance.max(2.0 * mean_edge_length(mesh));
     let mut map = vec![u32::MAX; mesh.vertex_count()];
     split_components(ctx, labels);
     for _round in 0..opts.max_split_rounds {
@@ -206,19 +283,24 @@ pub(crate) fn split_holes(
                 continue;
             }
             let b = boundary(mesh, faces, &mut map);
-            if is_disc(&b) {
-                continue;
-            }
             let reference = labels.reference[l];
             let Some(frame) = patch_frame(mesh, faces, &reference) else {
                 continue;
             };
+            let disc = is_disc(&b);
+            let mut cuts: Vec<f64> = if disc {
+                monotone_cuts(mesh, &b.loops[0], &frame, tol)
+            } else {
+                Vec::new()
+            };
+            if disc && cuts.is_empty() {
+                continue;
+            }
             let vcoord = |p: &rosi_core::math::Point3| frame.local(p)[1];
             let centroid_v: Vec<f64> = faces
                 .iter()
                 .map(|&f| vcoord(&mesh.face_centroid(f)))
                 .collect();
-            let mut cuts: Vec<f64> = Vec::new();
             if b.loops.len() >= 2 {
                 // The outer loop spans the largest box in (u, v); every other loop is a hole.
                 let boxes: Vec<[f64; 4]> = b
@@ -253,6 +335,10 @@ pub(crate) fn split_holes(
             }
             let mut bands = band_of(&centroid_v, &mut cuts);
             if bands.iter().all(|&b| b == bands[0]) {
+                if disc {
+                    // The cuts missed every face (a border extremum between face centroids).
+                    continue;
+                }
                 // No hole to cut through (a handle, a closed piece) or the cuts missed every
                 // face: halve the patch at the median.
                 let mut sorted = centroid_v.clone();
@@ -280,10 +366,34 @@ pub(crate) fn split_holes(
             break;
         }
     }
-    let left = members(labels)
+    let mem = members(labels);
+    let left = mem
         .iter()
         .filter(|fs| !fs.is_empty() && !is_disc(&boundary(mesh, fs, &mut map)))
         .count();
+    let unsliceable = mem
+        .iter()
+        .enumerate()
+        .filter(|(l, fs)| {
+            if fs.is_empty() {
+                return false;
+            }
+            let b = boundary(mesh, fs, &mut map);
+            is_disc(&b)
+                && patch_frame(mesh, fs, &labels.reference[*l])
+                    .is_some_and(|fr| !monotone_cuts(mesh, &b.loops[0], &fr, tol).is_empty())
+        })
+        .count();
+    if unsliceable > 0 {
+        warnings.push(
+            STAGE,
+            "patch-not-monotone",
+            format!(
+                "{unsliceable} patch(es) still have a border that some cutting planes cross more than twice after {} rounds of cutting; their strokes are split where needed",
+                opts.max_split_rounds
+            ),
+        );
+    }
     if left > 0 {
         warnings.push(
             STAGE,

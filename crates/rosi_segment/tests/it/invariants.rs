@@ -41,8 +41,11 @@ fn segmentation_is_deterministic() {
 #[test]
 fn a_sphere_splits_into_patches_within_90_degrees() {
     let mesh = sphere(0.1, 24, 48);
+    // A sphere touching the table: its south-pole fan lies within the contact band, so hold it
+    // above the table to paint all of it.
     let opts = SegmentOptions {
         down_facing_limit: None,
+        table_height: Some(-1.0),
         ..SegmentOptions::default()
     };
     let (seg, _) = run(&mesh, &opts);

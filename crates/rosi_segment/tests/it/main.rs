@@ -131,9 +131,22 @@ pub fn check(mesh: &TriMesh, seg: &Segmentation, opts: &SegmentOptions) -> Resul
                 ));
             }
         }
+        let table = opts.table_height.unwrap_or_else(|| {
+            mesh.positions()
+                .iter()
+                .map(|p| p.z)
+                .fold(f64::INFINITY, f64::min)
+        });
         let down = mesh.face_normal(f).is_some_and(|n| {
-            opts.down_facing_limit
-                .is_some_and(|l| n.dot(&Vector3::z()) < l)
+            let resting = n.z < -opts.contact_angle.cos()
+                && mesh
+                    .triangle(f)
+                    .iter()
+                    .all(|p| p.z - table <= opts.contact_tolerance);
+            resting
+                || opts
+                    .down_facing_limit
+                    .is_some_and(|l| n.dot(&Vector3::z()) < l)
         });
         if down == painted {
             return Err(format!(
@@ -146,4 +159,75 @@ pub fn check(mesh: &TriMesh, seg: &Segmentation, opts: &SegmentOptions) -> Resul
         return Err(format!("areas {total} ≠ mesh area {}", mesh.area()));
     }
     Ok(())
+}
+
+/// How often the border loops of `faces` cross the plane `u · p = c`, for `planes` planes
+/// evenly inside the patch's extent along `frame.u`; the largest count.
+pub fn max_plane_crossings(
+    mesh: &TriMesh,
+    faces: &[FaceId],
+    frame: &rosi_segment::PatchFrame,
+    planes: usize,
+) -> usize {
+    let mut map = std::collections::BTreeMap::new();
+    let mut pos = Vec::new();
+    let mut fs = Vec::new();
+    for &f in faces {
+        let fv = mesh.face(f).map(|v| {
+            *map.entry(v).or_insert_with(|| {
+                pos.push(*mesh.position(v));
+                u32::try_from(pos.len() - 1).unwrap()
+            })
+        });
+        fs.push(fv);
+    }
+    let sub = TriMesh::from_arrays(pos, fs).unwrap();
+    let loops = Topology::build(&sub).boundary_loops();
+    let mut worst = 0;
+    for k in 0..planes {
+        let t = (k as f64 + 0.5) / planes as f64;
+        let c = frame.min[0] + t * (frame.max[0] - frame.min[0]) + 1e-7;
+        let mut n = 0;
+        for lp in &loops {
+            let u: Vec<f64> = lp
+                .vertices
+                .iter()
+                .map(|v| frame.local(sub.position(*v))[0] - c)
+                .collect();
+            for i in 0..u.len() {
+                if (u[i] < 0.0) != (u[(i + 1) % u.len()] < 0.0) {
+                    n += 1;
+                }
+            }
+        }
+        worst = worst.max(n);
+    }
+    worst
+}
+
+/// A flat sheet on z = 0 made of `cell`-sized squares over `[0, w] × [0, h]`, without the
+/// squares whose centre satisfies `cut`.
+pub fn sheet(w: f64, h: f64, cell: f64, cut: impl Fn(f64, f64) -> bool) -> TriMesh {
+    let nx = (w / cell).round() as usize;
+    let ny = (h / cell).round() as usize;
+    let id = |i: usize, j: usize| u32::try_from(j * (nx + 1) + i).unwrap();
+    let mut pos = Vec::new();
+    for j in 0..=ny {
+        for i in 0..=nx {
+            pos.push(Point3::new(i as f64 * cell, j as f64 * cell, 0.0));
+        }
+    }
+    let mut faces = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            if cut((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell) {
+                continue;
+            }
+            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            faces.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    let mut m = TriMesh::from_arrays(pos, faces).unwrap();
+    rosi_core::mesh::repair::remove_unreferenced_vertices(&mut m);
+    m
 }

@@ -5,7 +5,7 @@ use rosi_core::CadFaceId;
 use rosi_segment::SegmentOptions;
 use rosi_shapes::ShapeKind;
 
-use crate::{disc_figures, run, shape};
+use crate::{disc_figures, max_plane_crossings, run, shape, sheet};
 
 #[test]
 fn cube_gives_its_five_upper_faces() {
@@ -71,18 +71,27 @@ fn plate_top_is_cut_at_its_holes() {
     );
 }
 
+/// The demonstrator's CAD faces are 0 bottom, 1 rim, 2 rounded top edge, 3 disc top, 4 dome
+/// (`rosi_shapes`). The recovered test still used the numbering from before the rounded edge got
+/// its own CAD face (dome 3, top 2), so it looked at the disc top and failed; the segmentation
+/// itself was right.
 #[test]
-#[ignore = "fails on the recovered work in progress: issue 6 must make it pass"]
 fn demonstrator_dome_is_one_patch_centred_on_its_top() {
+    const DOME: CadFaceId = CadFaceId(4);
+    const TOP: CadFaceId = CadFaceId(3);
     let mesh = shape(ShapeKind::Demonstrator, 6_000);
     let (seg, _) = run(&mesh, &SegmentOptions::default());
     let cad = mesh.cad_faces().unwrap();
+    // Every patch holding a dome face, and nothing but dome faces in it.
     let dome: Vec<_> = seg
         .patches
         .iter()
-        .filter(|p| cad[p.faces[0].idx()] == CadFaceId(3))
+        .filter(|p| p.faces.iter().any(|f| cad[f.idx()] == DOME))
         .collect();
     assert_eq!(dome.len(), 1, "dome patches: {}", dome.len());
+    assert!(dome[0].faces.iter().all(|f| cad[f.idx()] == DOME));
+    let dome_faces = cad.iter().filter(|&&c| c == DOME).count();
+    assert_eq!(dome[0].faces.len(), dome_faces);
     assert!(
         dome[0].reference_normal.z > 0.99,
         "{:?}",
@@ -92,7 +101,49 @@ fn demonstrator_dome_is_one_patch_centred_on_its_top() {
     let top = seg
         .patches
         .iter()
-        .filter(|p| cad[p.faces[0].idx()] == CadFaceId(2))
+        .filter(|p| p.faces.iter().any(|f| cad[f.idx()] == TOP))
         .count();
     assert!(top >= 2, "{top}");
+}
+
+#[test]
+fn a_c_shaped_sheet_is_cut_until_every_plane_crosses_a_border_at_most_twice() {
+    // 300 × 200 mm, a notch 150 mm deep and 80 mm wide opening towards +x (the sweep
+    // direction): planes across the arms would cross the border four times.
+    let mesh = sheet(0.3, 0.2, 0.01, |x, y| x > 0.15 && (0.06..0.14).contains(&y));
+    let opts = SegmentOptions {
+        min_patch_area: 0.0,
+        ..SegmentOptions::default()
+    };
+    let (seg, w) = run(&mesh, &opts);
+    assert!(seg.patches.len() >= 2, "{}", seg.patches.len());
+    assert!(w.is_empty(), "{:?}", w.items());
+    for p in &seg.patches {
+        let frame = seg.frame(&mesh, p.id).unwrap();
+        let n = max_plane_crossings(&mesh, &p.faces, &frame, 64);
+        assert!(n <= 2, "patch {} crossed {n} times", p.id);
+    }
+    // Without the notch: one patch.
+    let plain = sheet(0.3, 0.2, 0.01, |_, _| false);
+    assert_eq!(run(&plain, &opts).0.patches.len(), 1);
+}
+
+#[test]
+fn faces_resting_on_the_holder_are_never_painted() {
+    let mesh = shape(ShapeKind::Cube, 1_200);
+    let opts = SegmentOptions {
+        down_facing_limit: None,
+        ..SegmentOptions::default()
+    };
+    let (seg, _) = run(&mesh, &opts);
+    assert_eq!(seg.patches.len(), 5);
+    assert_eq!(seg.excluded.len(), mesh.face_count() / 6);
+    // Lifted off the table (a given table height below the part): the bottom is painted.
+    let lifted = SegmentOptions {
+        table_height: Some(-0.05),
+        ..opts
+    };
+    let (seg, _) = run(&mesh, &lifted);
+    assert_eq!(seg.patches.len(), 6);
+    assert!(seg.excluded.is_empty());
 }
