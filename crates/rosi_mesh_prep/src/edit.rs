@@ -571,8 +571,10 @@ impl EditMesh {
                 return false;
             }
         }
+        // Squared deviations: a tie in absolute deviation (a crease vertex with two faces on
+        // one side next to one with four) still flips towards the even distribution.
         let dev = |v: u32, delta: i32| {
-            (self.valence(v) + delta - i32::from(self.vtarget[v as usize])).abs()
+            (self.valence(v) + delta - i32::from(self.vtarget[v as usize])).pow(2)
         };
         let before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
         let after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);

@@ -6,7 +6,7 @@ use rosi_core::Warnings;
 use rosi_mesh_prep::{remesh, RemeshError, RemeshOptions, RemeshReport};
 use rosi_shapes::{generate, ShapeKind, ShapeOptions};
 
-use crate::checks::{assert_clean, boundary_deviation};
+use crate::checks::{assert_clean, assert_on_cad_faces, boundary_deviation};
 use crate::gen::{sliver_strip, uv_sphere};
 
 fn run(mesh: &TriMesh, l: f64) -> (TriMesh, RemeshReport) {
@@ -162,8 +162,10 @@ fn torus_smooth_area_and_distance() {
     assert!(rep.after.valence.variance < 0.6, "{:?}", rep.after.valence);
 }
 
+/// The demonstrator's five CAD faces (0 bottom, 1 rim, 2 rounded top edge, 3 top of the disc,
+/// 4 dome) survive, and every output face lies on the surface of its CAD face. The recovered
+/// test expected four faces (written before the rounded edge was added to the shape).
 #[test]
-#[ignore = "fails on the recovered work in progress: issue 5 must make it pass"]
 fn demonstrator_keeps_cad_faces() {
     let demo = shape(ShapeKind::Demonstrator, 6000);
     let l = 0.01;
@@ -174,19 +176,20 @@ fn demonstrator_keeps_cad_faces() {
     let mut ids: Vec<u32> = cad.iter().map(|c| c.0).collect();
     ids.sort_unstable();
     ids.dedup();
-    assert_eq!(ids, vec![0, 1, 2, 3]);
+    assert_eq!(ids, vec![0, 1, 2, 3, 4]);
+    assert_on_cad_faces(&demo, &out, 1e-12);
+    let th = 0.035;
     for f in out.face_ids() {
         let t = out.triangle(f);
         match cad[f.idx()].0 {
             0 => assert!(t.iter().all(|p| p.z.abs() < 1e-12), "bottom face off z = 0"),
-            1 => assert!(
-                t.iter()
-                    .all(|p| ((p.x * p.x + p.y * p.y).sqrt() - 0.2).abs() < 1e-3),
-                "rim face off the rim"
-            ),
-            2 => assert!(
-                t.iter().all(|p| (p.z - 0.035).abs() < 1e-12),
+            3 => assert!(
+                t.iter().all(|p| (p.z - th).abs() < 1e-12),
                 "disc top off plane"
+            ),
+            4 => assert!(
+                t.iter().all(|p| p.z >= th - 1e-12),
+                "dome below the disc top"
             ),
             _ => {}
         }
