@@ -1,0 +1,533 @@
+//! Program structure, timing and the two-robot schedule.
+
+use rosi_cell::{Process, Project};
+use rosi_core::math::{Pose, Translation3, Vector3};
+use rosi_core::path::{SegmentKind, TaskPath, Trajectory, TrajectorySample};
+use rosi_robot::{Joints, RobotModel};
+use serde::{Deserialize, Serialize};
+
+use crate::search::{self, EdgeKind, RobotContext, Rung};
+use crate::targets::{orthogonal_x, reduce, transport_frames, Piece, ReduceOptions};
+use crate::timing;
+use crate::{
+    CollisionCheck, MotionError, MotionOptions, MoveKind, MovePurpose, PlannedMove, RobotPlan,
+    SpeedRef, Unreachable, Waypoint, Zone,
+};
+
+/// The planned programs of the cell, in execution order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CellPlan {
+    /// One plan per robot with a task, in `Project::robots` order.
+    pub robots: Vec<RobotPlan>,
+    /// Indices into `robots` in execution order (sprayer first).
+    pub order: Vec<usize>,
+    /// Cycle time of the cell: the robots run one after the other (s).
+    pub cycle_time: f64,
+}
+
+/// A rung with what the program needs to know about it.
+#[derive(Clone, Copy, Debug)]
+struct Spec {
+    rung: Rung,
+    purpose: MovePurpose,
+    tool_on: bool,
+    segment: Option<usize>,
+    speed: SpeedRef,
+}
+
+fn lifted(frame: &Pose, d: f64) -> Pose {
+    frame * Translation3::new(0.0, 0.0, -d)
+}
+
+fn purpose_of(kind: SegmentKind) -> MovePurpose {
+    match kind {
+        SegmentKind::Stroke => MovePurpose::Stroke,
+        SegmentKind::Link => MovePurpose::Link,
+        SegmentKind::Transition => MovePurpose::Transition,
+        SegmentKind::Approach => MovePurpose::Approach,
+    }
+}
+
+fn is_transit(kind: SegmentKind) -> bool {
+    matches!(kind, SegmentKind::Transition | SegmentKind::Approach)
+}
+
+/// The rungs of a task's program: home, approach, segments (reduced), retract, home.
+fn build_specs(
+    path: &TaskPath,
+    home: Joints,
+    base: &Pose,
+    reduce_opts: &ReduceOptions,
+    opts: &MotionOptions,
+) -> Vec<Spec> {
+    let home_spec = Spec {
+        rung: Rung {
+            frame: Pose::identity(),
+            fixed: Some(home),
+            edge: EdgeKind::Joint,
+            joint_fallback: false,
+        },
+        purpose: MovePurpose::Home,
+        tool_on: false,
+        segment: None,
+        speed: SpeedRef::Joint,
+    };
+    let mut specs = vec![home_spec];
+    let segs: Vec<(usize, &rosi_core::path::PathSegment)> = path
+        .segments
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !s.points.is_empty())
+        .collect();
+    let Some(first) = segs.first().and_then(|(_, s)| s.points.first()) else {
+        specs.push(home_spec);
+        return specs;
+    };
+    // Tool x starts pointing away from the robot base (horizontally), then is transported.
+    let radial = first.tcp.coords - base.translation.vector;
+    let mut x = orthogonal_x(&first.dir, &Vector3::new(radial.x, radial.y, 0.0));
+    let lin = |frame: Pose, purpose, tool_on: bool, segment, speed| Spec {
+        rung: Rung {
+            frame,
+            fixed: None,
+            edge: EdgeKind::Linear,
+            joint_fallback: !tool_on,
+        },
+        purpose,
+        tool_on,
+        segment,
+        speed,
+    };
+    let mut last: Option<(Pose, SegmentKind)> = None;
+    for &(si, seg) in &segs {
+        let frames = transport_frames(&seg.points, &x);
+        let Some(f_last) = frames.last() else {
+            continue;
+        };
+        x = f_last.rotation * Vector3::x();
+        let f0 = frames[0];
+        match last {
+            None => {
+                specs.push(Spec {
+                    rung: Rung {
+                        frame: lifted(&f0, opts.retract),
+                        fixed: None,
+                        edge: EdgeKind::Joint,
+                        joint_fallback: false,
+                    },
+                    purpose: MovePurpose::Approach,
+                    tool_on: false,
+                    segment: Some(si),
+                    speed: SpeedRef::Joint,
+                });
+                specs.push(lin(
+                    f0,
+                    MovePurpose::Approach,
+                    false,
+                    Some(si),
+                    SpeedRef::Transit,
+                ));
+            }
+            Some((prev, prev_kind)) => {
+                let gap = (f0.translation.vector - prev.translation.vector).norm();
+                if gap > opts.join_gap {
+                    if is_transit(seg.kind) || is_transit(prev_kind) {
+                        specs.push(lin(
+                            f0,
+                            MovePurpose::Transition,
+                            false,
+                            Some(si),
+                            SpeedRef::Transit,
+                        ));
+                    } else {
+                        // Two working segments that do not meet: lift, cross, lower.
+                        for f in [lifted(&prev, opts.retract), lifted(&f0, opts.retract), f0] {
+                            specs.push(lin(
+                                f,
+                                MovePurpose::Transition,
+                                false,
+                                Some(si),
+                                SpeedRef::Transit,
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        let purpose = purpose_of(seg.kind);
+        let speed = if seg.tool_on || !is_transit(seg.kind) {
+            SpeedRef::Process
+        } else {
+            SpeedRef::Transit
+        };
+        for piece in reduce(&seg.points, reduce_opts) {
+            match piece {
+                Piece::Line { end } => {
+                    specs.push(lin(frames[end], purpose, seg.tool_on, Some(si), speed));
+                }
+                Piece::Arc { via, end } => {
+                    let mut a = lin(frames[via], purpose, seg.tool_on, Some(si), speed);
+                    a.rung.edge = EdgeKind::ArcVia;
+                    let mut b = lin(frames[end], purpose, seg.tool_on, Some(si), speed);
+                    b.rung.edge = EdgeKind::ArcEnd;
+                    specs.push(a);
+                    specs.push(b);
+                }
+            }
+        }
+        last = Some((*f_last, seg.kind));
+    }
+    if let Some((prev, _)) = last {
+        specs.push(lin(
+            lifted(&prev, opts.retract),
+            MovePurpose::Retract,
+            false,
+            None,
+            SpeedRef::Transit,
+        ));
+    }
+    specs.push(home_spec);
+    specs
+}
+
+/// Plan the program of robot `robot` (index into `project.robots`) for `path`.
+///
+/// # Errors
+/// [`MotionError::Task`] when the robot index or the task's settings are missing,
+/// [`MotionError::NonFinite`] for a path with NaN or infinite coordinates.
+pub fn plan_robot(
+    project: &Project,
+    robot: usize,
+    path: &TaskPath,
+    coll: &dyn CollisionCheck,
+    opts: &MotionOptions,
+) -> Result<RobotPlan, MotionError> {
+    let setup = project.robots.get(robot).ok_or_else(|| MotionError::Task {
+        task: path.task.clone(),
+        message: format!("no robot with index {robot}"),
+    })?;
+    let settings = project
+        .task_settings(&setup.task)
+        .ok_or_else(|| MotionError::Task {
+            task: setup.task.clone(),
+            message: "no task settings in the project".into(),
+        })?;
+    for (i, s) in path.segments.iter().enumerate() {
+        if !s.points.iter().all(|p| {
+            p.tcp
+                .coords
+                .iter()
+                .chain(p.dir.iter())
+                .all(|c| c.is_finite())
+        }) {
+            return Err(MotionError::NonFinite {
+                task: setup.task.clone(),
+                segment: i,
+            });
+        }
+    }
+    let model = RobotModel::from_id(setup.model);
+    let ctx = RobotContext {
+        model: &model,
+        base: &setup.base,
+        tool: &setup.tool.tcp,
+        index: robot,
+    };
+    let reduce_opts = ReduceOptions {
+        linear_deviation: settings.linear_deviation,
+        arc_deviation: settings.arc_deviation,
+        use_arcs: settings.use_arcs,
+        angle_deviation: opts.angle_deviation,
+        ..ReduceOptions::default()
+    };
+    let specs = build_specs(path, model.home(), &setup.base, &reduce_opts, opts);
+    let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
+    let sol = search::solve(&ctx, &rungs, coll, opts);
+
+    let process_speed = if path.speed > 0.0 {
+        path.speed
+    } else {
+        settings.speed
+    };
+    let speeds = *model.max_axis_speeds();
+    let inv_speed: [f64; 6] = std::array::from_fn(|i| 1.0 / speeds[i]);
+    let tcp_speed = |s: SpeedRef| match s {
+        SpeedRef::Process => process_speed,
+        SpeedRef::Transit => opts.transit_speed,
+        SpeedRef::Joint => opts.joint_move_speed,
+    };
+
+    // Moves (circle point + end merged), with their interpolation samples.
+    let mut moves: Vec<PlannedMove> = Vec::new();
+    let mut move_samples: Vec<Vec<Pose>> = Vec::new();
+    let mut move_joints: Vec<Vec<Joints>> = Vec::new();
+    let mut unreachable = Vec::new();
+    let n = specs.len();
+    let mut r = 0;
+    while r < n {
+        let spec = &specs[r];
+        let waypoint = |i: usize| Waypoint {
+            pose: sol.chosen[i].map_or(specs[i].rung.frame, |nd| match specs[i].rung.fixed {
+                Some(j) => ctx.tcp(&j),
+                None => crate::targets::rotate_about_z(&specs[i].rung.frame, nd.angle),
+            }),
+            joints: sol.chosen[i].map(|nd| nd.joints),
+            conf: sol.chosen[i].map(|nd| nd.conf),
+        };
+        let arc = spec.rung.edge == EdgeKind::ArcVia
+            && r + 1 < n
+            && specs[r + 1].rung.edge == EdgeKind::ArcEnd
+            && sol.chosen[r].is_some()
+            && sol.chosen[r + 1].is_some();
+        let last = if arc { r + 1 } else { r };
+        let kind = if spec.purpose == MovePurpose::Home {
+            MoveKind::AbsJ
+        } else if arc {
+            MoveKind::C
+        } else if spec.rung.edge == EdgeKind::Joint {
+            MoveKind::J
+        } else {
+            MoveKind::L
+        };
+        let zone = match spec.purpose {
+            MovePurpose::Home => Zone::Fine,
+            MovePurpose::Stroke | MovePurpose::Link => Zone::Z(opts.process_zone_mm),
+            _ => Zone::Z(opts.transit_zone_mm),
+        };
+        let mut poses = Vec::new();
+        let mut joints = Vec::new();
+        let mut jump = false;
+        let mut collision = false;
+        let mut as_joint = false;
+        for i in r..=last {
+            if let Some(e) = &sol.edges[i] {
+                as_joint |= e.as_joint;
+                let skip = usize::from(!poses.is_empty());
+                poses.extend_from_slice(&e.poses[skip..]);
+                joints.extend_from_slice(&e.samples[skip..]);
+                jump |= e.jump;
+                collision |= e.collision;
+            }
+        }
+        for (spec_i, reason) in specs[r..=last].iter().zip(&sol.reasons[r..=last]) {
+            if let Some(reason) = reason {
+                unreachable.push(Unreachable {
+                    segment: spec_i.segment,
+                    position: spec_i.rung.frame.translation.vector.into(),
+                    reason: reason.clone(),
+                });
+            }
+        }
+        let kind = if as_joint && kind == MoveKind::L {
+            MoveKind::J
+        } else {
+            kind
+        };
+        moves.push(PlannedMove {
+            kind,
+            purpose: spec.purpose,
+            target: waypoint(last),
+            via: arc.then(|| waypoint(r)),
+            tool_on: specs[last].tool_on,
+            switch_on: false,
+            switch_off: false,
+            speed: if kind == MoveKind::J {
+                SpeedRef::Joint
+            } else {
+                spec.speed
+            },
+            zone,
+            reachable: sol.chosen[last].is_some(),
+            collision_free: !collision,
+            jump,
+            reason: sol.reasons[last].clone(),
+            segment: specs[last].segment,
+            t_end: 0.0,
+            duration: 0.0,
+        });
+        move_samples.push(poses);
+        move_joints.push(joints);
+        r = last + 1;
+    }
+
+    // Tool switching over the reachable moves; the first and last home stay tool off.
+    let live: Vec<usize> = (0..moves.len()).filter(|&i| moves[i].reachable).collect();
+    for (k, &i) in live.iter().enumerate() {
+        let prev_on = k > 0 && moves[live[k - 1]].tool_on;
+        let next_on = k + 1 < live.len() && moves[live[k + 1]].tool_on;
+        let m = &mut moves[i];
+        m.switch_on = m.tool_on && !prev_on;
+        m.switch_off = m.tool_on && !next_on;
+    }
+
+    // Timing and trajectory.
+    let mut t = 0.0;
+    let mut samples: Vec<TrajectorySample> = Vec::new();
+    let mut prev_dir: Option<Vector3> = None;
+    for (k, &i) in live.iter().enumerate() {
+        let poses = &move_samples[i];
+        let joints = &move_joints[i];
+        let m = &moves[i];
+        let len = timing::tcp_length(poses);
+        let v = tcp_speed(m.speed);
+        let dur = match m.kind {
+            MoveKind::AbsJ | MoveKind::J => match (joints.first(), joints.last()) {
+                (Some(a), Some(b)) => timing::joint_move_time(
+                    a,
+                    b,
+                    &speeds,
+                    opts.axis_speed_fraction,
+                    opts.axis_accel,
+                    len,
+                    v,
+                ),
+                _ => 0.0,
+            },
+            MoveKind::L | MoveKind::C => {
+                let base = (len / v).max(timing::axis_time(joints, &inv_speed));
+                let (d0, d1) = timing::end_directions(poses);
+                let start = prev_dir.map_or(0.5 * v / opts.tcp_accel, |pd| {
+                    timing::corner_penalty(&pd, &d0, v, opts.tcp_accel)
+                });
+                let next_linear = live
+                    .get(k + 1)
+                    .is_some_and(|&j| matches!(moves[j].kind, MoveKind::L | MoveKind::C));
+                let end = if next_linear {
+                    0.0
+                } else {
+                    0.5 * v / opts.tcp_accel
+                };
+                prev_dir = Some(d1);
+                base + start + end
+            }
+        };
+        if matches!(m.kind, MoveKind::AbsJ | MoveKind::J) {
+            prev_dir = None;
+        }
+        // Samples: time proportional to TCP distance for Cartesian moves, uniform for joint
+        // moves.
+        let cum: Vec<f64> = std::iter::once(0.0)
+            .chain(poses.windows(2).scan(0.0, |s, w| {
+                *s += (w[1].translation.vector - w[0].translation.vector).norm();
+                Some(*s)
+            }))
+            .collect();
+        let cartesian = matches!(m.kind, MoveKind::L | MoveKind::C) && len > 0.0;
+        for (j, p) in poses.iter().enumerate() {
+            if j == 0 && !samples.is_empty() {
+                continue;
+            }
+            let frac = if cartesian {
+                cum[j] / len
+            } else if poses.len() > 1 {
+                j as f64 / (poses.len() - 1) as f64
+            } else {
+                1.0
+            };
+            samples.push(TrajectorySample {
+                t: t + dur * frac,
+                tcp: p.translation.vector.into(),
+                dir: p.rotation * Vector3::z(),
+                tool_on: m.tool_on && j + 1 < poses.len(),
+            });
+        }
+        t += dur;
+        let m = &mut moves[i];
+        m.duration = dur;
+        m.t_end = t;
+    }
+    let colliding = moves
+        .iter()
+        .filter(|m| m.reachable && !m.collision_free)
+        .count();
+    let jumps = moves.iter().filter(|m| m.reachable && m.jump).count();
+    Ok(RobotPlan {
+        task: setup.task.clone(),
+        robot,
+        moves,
+        unreachable,
+        colliding,
+        jumps,
+        wait: 0.0,
+        duration: t,
+        trajectory: Trajectory {
+            task: setup.task.clone(),
+            samples,
+        },
+    })
+}
+
+/// Plan every robot and schedule them one after the other: the sprayer first, the dryer
+/// waiting at home until the sprayer is home again. Robots without a path get a home-to-home
+/// program.
+///
+/// # Errors
+/// As [`plan_robot`]; [`MotionError::Task`] for a path whose task has no robot.
+pub fn plan_cell(
+    project: &Project,
+    paths: &[TaskPath],
+    coll: &dyn CollisionCheck,
+    opts: &MotionOptions,
+) -> Result<CellPlan, MotionError> {
+    for p in paths {
+        if project.robot(&p.task).is_none() {
+            return Err(MotionError::Task {
+                task: p.task.clone(),
+                message: "no robot runs this task".into(),
+            });
+        }
+    }
+    let mut robots = Vec::new();
+    for (i, r) in project.robots.iter().enumerate() {
+        let enabled = project.task_settings(&r.task).is_some_and(|t| t.enabled);
+        if !enabled {
+            continue;
+        }
+        let empty = TaskPath {
+            task: r.task.clone(),
+            ..TaskPath::default()
+        };
+        let path = paths.iter().find(|p| p.task == r.task).unwrap_or(&empty);
+        robots.push(plan_robot(project, i, path, coll, opts)?);
+    }
+    let process = |p: &RobotPlan| {
+        project
+            .task_settings(&p.task)
+            .map_or(Process::Dry, |t| t.process)
+    };
+    let mut order: Vec<usize> = (0..robots.len()).collect();
+    order.sort_by(|&a, &b| {
+        process(&robots[a])
+            .cmp(&process(&robots[b]))
+            .then_with(|| robots[a].task.cmp(&robots[b].task))
+    });
+    let mut t = 0.0;
+    for &i in &order {
+        let r = &mut robots[i];
+        r.wait = t;
+        if t > 0.0 {
+            for m in &mut r.moves {
+                m.t_end += t;
+            }
+            for s in &mut r.trajectory.samples {
+                s.t += t;
+            }
+            if let Some(first) = r.trajectory.samples.first().copied() {
+                r.trajectory.samples.insert(
+                    0,
+                    TrajectorySample {
+                        t: 0.0,
+                        tool_on: false,
+                        ..first
+                    },
+                );
+            }
+        }
+        t += r.duration;
+    }
+    Ok(CellPlan {
+        robots,
+        order,
+        cycle_time: t,
+    })
+}

@@ -1,0 +1,140 @@
+//! Integration tests of motion planning on the default cell.
+#![allow(clippy::unwrap_used, reason = "tests")]
+
+use rosi_cell::Project;
+use rosi_core::math::{Point3, Vector3};
+use rosi_core::path::{PathPoint, PathSegment, SegmentKind, TaskPath};
+use rosi_motion::testing::raster_demonstrator;
+use rosi_motion::{plan_cell, plan_robot, MotionOptions, MoveKind, NoCollisions};
+use rosi_robot::{Joints, RobotModel};
+
+fn demo_paths(p: &Project) -> Vec<TaskPath> {
+    p.tasks
+        .iter()
+        .map(|t| raster_demonstrator(&t.task, t.standoff, t.stroke_spacing(), 0.005, t.speed))
+        .collect()
+}
+
+#[test]
+fn demonstrator_is_fully_reachable_and_consistent() {
+    let project = Project::default();
+    let paths = demo_paths(&project);
+    let plan = plan_cell(&project, &paths, &NoCollisions, &MotionOptions::default()).unwrap();
+    assert_eq!(plan.robots.len(), 2);
+    assert_eq!(plan.order, vec![0, 1]);
+    for r in &plan.robots {
+        assert!(
+            r.unreachable.is_empty(),
+            "{}: {:?}",
+            r.task,
+            &r.unreachable[..r.unreachable.len().min(3)]
+        );
+        assert_eq!(r.jumps, 0, "{}", r.task);
+        let setup = &project.robots[r.robot];
+        let model = RobotModel::from_id(setup.model);
+        assert_eq!(r.moves.first().unwrap().kind, MoveKind::AbsJ);
+        assert_eq!(r.moves.last().unwrap().kind, MoveKind::AbsJ);
+        for m in &r.moves {
+            let j = m.target.joints.unwrap();
+            assert!(model.within_limits(&j, 1e-9));
+            let fk = model.forward_world(&setup.base, &j, &setup.tool.tcp);
+            assert!((fk.translation.vector - m.target.pose.translation.vector).norm() < 1e-7);
+            assert!(fk.rotation.angle_to(&m.target.pose.rotation) < 1e-7);
+            assert_eq!(model.confdata(&j), m.target.conf.unwrap());
+        }
+        // Tool switching pairs up.
+        let ons = r.moves.iter().filter(|m| m.switch_on).count();
+        let offs = r.moves.iter().filter(|m| m.switch_off).count();
+        assert_eq!(ons, offs);
+        assert!(ons >= 3, "{ons}");
+        // Times increase and the trajectory is ordered.
+        assert!(r.moves.windows(2).all(|w| w[1].t_end >= w[0].t_end));
+        assert!(r.trajectory.samples.windows(2).all(|w| w[1].t >= w[0].t));
+        assert!(r
+            .trajectory
+            .samples
+            .windows(2)
+            .all(|w| (w[1].tcp - w[0].tcp).norm() < 0.0051));
+    }
+    // The dryer waits for the sprayer.
+    let (a, b) = (&plan.robots[0], &plan.robots[1]);
+    assert_eq!(b.wait, a.duration);
+    assert!((plan.cycle_time - a.duration - b.duration).abs() < 1e-9);
+    // Stroke time bound: stroke length / speed.
+    let stroke_len = paths[0].length_of(SegmentKind::Stroke);
+    assert!(a.duration > stroke_len / project.tasks[0].speed);
+}
+
+#[test]
+fn planning_is_deterministic() {
+    let project = Project::default();
+    let paths = demo_paths(&project);
+    let a = plan_cell(&project, &paths, &NoCollisions, &MotionOptions::default()).unwrap();
+    let b = plan_cell(&project, &paths, &NoCollisions, &MotionOptions::default()).unwrap();
+    assert_eq!(a, b);
+}
+
+fn far_stroke() -> TaskPath {
+    let pt = |x: f64| {
+        let s = Point3::new(x, 0.0, 0.85);
+        PathPoint {
+            tcp: s + Vector3::z() * 0.15,
+            dir: -Vector3::z(),
+            surface: s,
+            on_part: true,
+        }
+    };
+    TaskPath {
+        task: "T_ROB1".into(),
+        standoff: 0.15,
+        speed: 0.2,
+        tool_radius: 0.05,
+        segments: vec![PathSegment {
+            kind: SegmentKind::Stroke,
+            patch: None,
+            tool_on: true,
+            // From the table centre out to 3.5 m beyond the base of robot 1's far side.
+            points: (0..=40).map(|i| pt(-0.2 + 0.1 * f64::from(i))).collect(),
+        }],
+    }
+}
+
+#[test]
+fn unreachable_targets_are_reported_with_a_reason() {
+    let project = Project::default();
+    let plan = plan_robot(
+        &project,
+        0,
+        &far_stroke(),
+        &NoCollisions,
+        &MotionOptions::default(),
+    )
+    .unwrap();
+    assert!(!plan.unreachable.is_empty());
+    assert!(
+        plan.unreachable
+            .iter()
+            .all(|u| u.reason.contains("out of reach")),
+        "{:?}",
+        plan.unreachable[0]
+    );
+    assert!(plan.moves.iter().any(|m| !m.reachable));
+}
+
+#[test]
+fn collision_predicate_steers_the_search() {
+    // Forbid every pose with axis 4 below zero: the plan must still be found, with axis 4 ≥ 0.
+    let project = Project::default();
+    let path = raster_demonstrator("T_ROB1", 0.15, 0.05, 0.005, 0.2);
+    let coll = |_robot: usize, j: &Joints| j.0[3] >= -1e-9;
+    let plan = plan_robot(&project, 0, &path, &coll, &MotionOptions::default()).unwrap();
+    assert!(
+        plan.unreachable.is_empty(),
+        "{:?}",
+        plan.unreachable.first()
+    );
+    for m in &plan.moves {
+        assert!(m.target.joints.unwrap().0[3] >= -1e-9);
+    }
+    assert_eq!(plan.colliding, 0);
+}
