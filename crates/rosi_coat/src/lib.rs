@@ -1,1 +1,49 @@
-//! RoSi3D coating simulation (work in progress: see issue 8).
+//! RoSi3D coating simulation: paint film and drying dose accumulated over timed tool
+//! trajectories on the world-frame part, and the quality figures of the result.
+//!
+//! Entry points:
+//! - [`Footprint`] (Gaussian, β, elliptical double β), [`SprayGun`], [`Dryer`] and the general
+//!   [`SourceModel`]: the deposition model, with the projection onto free-form surfaces
+//!   (inverse-square distance, cosine incidence, no deposition on faces turned away) after
+//!   Wu & Tang, Robotica 41 (2023) eq. 2–4;
+//! - [`Scene`] (occlusion BVH + area-weighted samples) and [`simulate`]: the film over
+//!   [`rosi_core::path::Trajectory`]s;
+//! - [`coating_metrics`], [`drying_metrics`]: coverage, mean, CV, percentiles, transfer
+//!   efficiency, under-coated regions, sprayed-but-not-dried area;
+//! - [`tune_raster`]: the raster spacing and edge extension that minimise CV for a gun on a
+//!   plane, against the plain rule 2r − overlap;
+//! - [`histogram_svg`]: a thickness histogram picture.
+
+mod bvh;
+pub mod demo;
+mod footprint;
+mod histogram;
+mod metrics;
+mod model;
+mod simulate;
+mod tune;
+
+pub use bvh::TriangleBvh;
+pub use footprint::{beta_fn, erf, Footprint, FootprintEval};
+pub use histogram::{histogram_svg, HistogramOptions};
+pub use metrics::{
+    coating_metrics, drying_metrics, paintable_faces, regions, CoatingMetrics, DryingMetrics,
+    FieldStats, MetricsOptions, Region,
+};
+pub use model::{
+    source_for_task, Dryer, GunState, SourceEval, SourceModel, SprayGun, DEFAULT_MAX_RANGE,
+};
+pub use simulate::{
+    gun_events, simulate, simulate_events, Field, GunEvent, Scene, SimulationOptions,
+    SurfaceSamples,
+};
+pub use tune::{raster_cv, tune_raster, RasterLayout, RasterTuneOptions, RasterTuning};
+
+/// A coating simulation that cannot run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CoatError {
+    /// A parameter or input is out of range (the message names it).
+    #[error("coating: {0}")]
+    Invalid(String),
+}

@@ -1,0 +1,368 @@
+//! Film (or heat dose) accumulated over timed trajectories at area-weighted surface samples.
+//!
+//! Time integration (Wu & Tang eq. 4): each trajectory interval with the tool on is cut into
+//! sub-steps so that the TCP travels at most `step_fraction · scale` per sub-step (σ/4 for the
+//! Gaussian by default) and the spray axis sweeps at most that distance at stand-off
+//! (`h · Δangle`); each sub-step deposits `rate(midpoint) · Δt` (midpoint rule). With σ/4 steps a
+//! straight stroke reproduces the continuous integral to far better than 0.1 %.
+
+use rayon::prelude::*;
+use rosi_core::ids::FaceId;
+use rosi_core::math::{Point3, Vector3};
+use rosi_core::mesh::TriMesh;
+use rosi_core::path::Trajectory;
+use serde::{Deserialize, Serialize};
+
+use crate::bvh::TriangleBvh;
+use crate::model::{GunState, SourceEval, SourceModel};
+use crate::CoatError;
+
+/// Options of the simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimulationOptions {
+    /// Largest TCP travel (and axis sweep at stand-off) per time sub-step, as a fraction of the
+    /// footprint scale ([`crate::Footprint::scale`], σ for the Gaussian). Default 0.25.
+    pub step_fraction: f64,
+    /// Largest sample spacing on the surface, as a fraction of the footprint scale: faces with a
+    /// longer edge are split into k² equal sub-triangles whose centroids are the samples.
+    /// Default 0.25.
+    pub sample_fraction: f64,
+    /// Ray-cast every contribution against the part (the part shadows its own far side; default
+    /// true).
+    pub occlusion: bool,
+    /// Start offset of occlusion rays along the sample's normal, and hit tolerance, metres
+    /// (default 1e-6).
+    pub occlusion_eps: f64,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        Self {
+            step_fraction: 0.25,
+            sample_fraction: 0.25,
+            occlusion: true,
+            occlusion_eps: 1e-6,
+        }
+    }
+}
+
+impl SimulationOptions {
+    /// Check the fields.
+    ///
+    /// # Errors
+    /// [`CoatError::Invalid`] naming the bad field.
+    pub fn validate(&self) -> Result<(), CoatError> {
+        for (name, v) in [
+            ("step_fraction", self.step_fraction),
+            ("sample_fraction", self.sample_fraction),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= 2.0) {
+                return Err(CoatError::Invalid(format!(
+                    "simulation {name} must be in (0, 2], got {v}"
+                )));
+            }
+        }
+        if !(self.occlusion_eps.is_finite() && self.occlusion_eps >= 0.0) {
+            return Err(CoatError::Invalid(format!(
+                "simulation occlusion_eps must be finite and ≥ 0, got {}",
+                self.occlusion_eps
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Area-weighted sample points of a mesh: per face, the centroids of a k×k split into equal
+/// sub-triangles (k from the longest edge and the spacing), each carrying `area / k²`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SurfaceSamples {
+    /// Sample positions.
+    pub points: Vec<Point3>,
+    /// Unit normals (the face's).
+    pub normals: Vec<Vector3>,
+    /// Areas, m².
+    pub areas: Vec<f64>,
+    /// The face of each sample.
+    pub faces: Vec<FaceId>,
+    /// For face `f`, its samples are `face_start[f]..face_start[f + 1]`.
+    pub face_start: Vec<usize>,
+}
+
+impl SurfaceSamples {
+    /// Samples of `mesh` no further apart than about `spacing` (degenerate faces get none).
+    #[must_use]
+    pub fn new(mesh: &TriMesh, spacing: f64) -> Self {
+        let mut s = Self::default();
+        s.face_start.push(0);
+        for f in mesh.face_ids() {
+            let t = mesh.triangle(f);
+            if let Some(n) = mesh.face_normal(f) {
+                let longest = (t[1] - t[0])
+                    .norm()
+                    .max((t[2] - t[1]).norm())
+                    .max((t[0] - t[2]).norm());
+                let k = if spacing > 0.0 {
+                    ((longest / spacing).ceil() as usize).clamp(1, 64)
+                } else {
+                    1
+                };
+                let a = mesh.face_area(f) / (k * k) as f64;
+                let kf = k as f64;
+                let mut push = |u: f64, v: f64| {
+                    let p = t[0] + (t[1] - t[0]) * u + (t[2] - t[0]) * v;
+                    s.points.push(p);
+                    s.normals.push(n);
+                    s.areas.push(a);
+                    s.faces.push(f);
+                };
+                for i in 0..k {
+                    for j in 0..k - i {
+                        let (i, j) = (i as f64, j as f64);
+                        push((i + 1.0 / 3.0) / kf, (j + 1.0 / 3.0) / kf);
+                        if i + j + 2.0 <= kf {
+                            push((i + 2.0 / 3.0) / kf, (j + 2.0 / 3.0) / kf);
+                        }
+                    }
+                }
+            }
+            s.face_start.push(s.points.len());
+        }
+        s
+    }
+
+    /// Number of samples.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether there are none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+}
+
+/// The part prepared for simulation: its occlusion BVH and its surface samples.
+#[derive(Clone, Debug)]
+pub struct Scene<'a> {
+    /// The world-frame part.
+    pub mesh: &'a TriMesh,
+    /// Occlusion hierarchy over its triangles.
+    pub bvh: TriangleBvh,
+    /// The evaluation points.
+    pub samples: SurfaceSamples,
+}
+
+impl<'a> Scene<'a> {
+    /// Prepare `mesh` with samples spaced `opts.sample_fraction · scale` (use the smallest
+    /// [`crate::Footprint::scale`] of the sources you will simulate).
+    #[must_use]
+    pub fn new(mesh: &'a TriMesh, scale: f64, opts: &SimulationOptions) -> Self {
+        Self {
+            mesh,
+            bvh: TriangleBvh::build(mesh),
+            samples: SurfaceSamples::new(mesh, opts.sample_fraction * scale),
+        }
+    }
+}
+
+/// What a source left on the part.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Field {
+    /// The accumulated value per sample (film thickness in metres for a spray gun, dose in
+    /// J/m² for a dryer).
+    pub values: Vec<f64>,
+    /// Seconds with the tool on.
+    pub on_time: f64,
+    /// `strength · on_time`: what would have landed on an infinite plate.
+    pub emitted: f64,
+    /// `Σ value · area` over the samples: what landed on the part.
+    pub landed: f64,
+    /// Number of time sub-steps simulated.
+    pub substeps: usize,
+}
+
+impl Field {
+    /// The area-weighted mean value per face (NaN for faces without samples).
+    #[must_use]
+    pub fn face_values(&self, samples: &SurfaceSamples) -> Vec<f64> {
+        samples
+            .face_start
+            .windows(2)
+            .map(|w| {
+                let (a, v) = (w[0]..w[1]).fold((0.0, 0.0), |(a, v), i| {
+                    (a + samples.areas[i], v + samples.areas[i] * self.values[i])
+                });
+                if a > 0.0 {
+                    v / a
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect()
+    }
+}
+
+/// One time sub-step of the source: its state and duration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GunEvent {
+    /// Position, axis and footprint orientation at the sub-step's midpoint.
+    pub state: GunState,
+    /// Duration, seconds.
+    pub dt: f64,
+}
+
+/// A unit vector perpendicular to `d` (deterministic).
+fn any_perpendicular(d: &Vector3) -> Vector3 {
+    let a = if d.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let p = a - d * a.dot(d);
+    p / p.norm()
+}
+
+/// Cut the tool-on intervals of `traj` into sub-steps of at most `step` metres of TCP travel
+/// (and of axis sweep at distance `standoff`).
+///
+/// # Errors
+/// [`CoatError::Invalid`] for non-finite samples, a zero spray direction or time running
+/// backwards (naming the sample).
+pub fn gun_events(traj: &Trajectory, step: f64, standoff: f64) -> Result<Vec<GunEvent>, CoatError> {
+    let s = &traj.samples;
+    for (i, x) in s.iter().enumerate() {
+        let ok = x.t.is_finite()
+            && x.tcp.iter().all(|v| v.is_finite())
+            && x.dir.iter().all(|v| v.is_finite())
+            && x.dir.norm() > 1e-9;
+        if !ok {
+            return Err(CoatError::Invalid(format!(
+                "trajectory {}: sample {i} is not finite or has no spray direction",
+                traj.task
+            )));
+        }
+        if i > 0 && x.t < s[i - 1].t {
+            return Err(CoatError::Invalid(format!(
+                "trajectory {}: time runs backwards at sample {i} ({} s < {} s)",
+                traj.task,
+                x.t,
+                s[i - 1].t
+            )));
+        }
+    }
+    let mut out = Vec::new();
+    let mut along_prev: Option<Vector3> = None;
+    for w in s.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let dt = b.t - a.t;
+        if !a.tool_on || dt <= 0.0 {
+            continue;
+        }
+        let (da, db) = (a.dir / a.dir.norm(), b.dir / b.dir.norm());
+        let travel = b.tcp - a.tcp;
+        let sweep = standoff * da.angle(&db);
+        let n = ((travel.norm().max(sweep) / step).ceil() as usize).max(1);
+        let sub = dt / n as f64;
+        for k in 0..n {
+            let u = (k as f64 + 0.5) / n as f64;
+            let pos = a.tcp + travel * u;
+            let d = da * (1.0 - u) + db * u;
+            let d = d.try_normalize(1e-12).unwrap_or(da);
+            let proj = travel - d * travel.dot(&d);
+            let along = if proj.norm() > 1e-12 {
+                proj / proj.norm()
+            } else {
+                match along_prev {
+                    Some(p) => {
+                        let q = p - d * p.dot(&d);
+                        q.try_normalize(1e-9)
+                            .unwrap_or_else(|| any_perpendicular(&d))
+                    }
+                    None => any_perpendicular(&d),
+                }
+            };
+            along_prev = Some(along);
+            out.push(GunEvent {
+                state: GunState {
+                    pos,
+                    dir: d,
+                    across: d.cross(&along),
+                    along,
+                },
+                dt: sub,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Accumulate `source` along the trajectories `trajs` (their tool-on intervals) on the scene's
+/// samples. Parallel over samples; each sample sums its events in time order, so the result is
+/// the same on any number of threads.
+///
+/// # Errors
+/// [`CoatError::Invalid`] for an invalid source, options or trajectory.
+pub fn simulate(
+    scene: &Scene<'_>,
+    source: &SourceModel,
+    trajs: &[&Trajectory],
+    opts: &SimulationOptions,
+) -> Result<Field, CoatError> {
+    source.validate()?;
+    opts.validate()?;
+    let step = opts.step_fraction * source.footprint.scale();
+    let mut events = Vec::new();
+    for t in trajs {
+        events.extend(gun_events(t, step, source.standoff)?);
+    }
+    Ok(simulate_events(scene, source, &events, opts))
+}
+
+/// [`simulate`] over prepared events.
+#[must_use]
+pub fn simulate_events(
+    scene: &Scene<'_>,
+    source: &SourceModel,
+    events: &[GunEvent],
+    opts: &SimulationOptions,
+) -> Field {
+    let ev = SourceEval::new(source);
+    let smp = &scene.samples;
+    let eps = opts.occlusion_eps;
+    let values: Vec<f64> = (0..smp.len())
+        .into_par_iter()
+        .with_min_len(64)
+        .map(|i| {
+            let p = &smp.points[i];
+            let n = &smp.normals[i];
+            let start = p + n * eps;
+            let face = smp.faces[i].0;
+            let mut acc = 0.0;
+            for e in events {
+                let r = ev.rate(&e.state, p, n);
+                if r > 0.0 {
+                    if opts.occlusion
+                        && scene
+                            .bvh
+                            .segment_hits(&start, &e.state.pos, Some(face), eps)
+                    {
+                        continue;
+                    }
+                    acc += r * e.dt;
+                }
+            }
+            acc
+        })
+        .collect();
+    let on_time: f64 = events.iter().map(|e| e.dt).sum();
+    let landed = values.iter().zip(&smp.areas).map(|(v, a)| v * a).sum();
+    Field {
+        values,
+        on_time,
+        emitted: on_time * source.strength,
+        landed,
+        substeps: events.len(),
+    }
+}

@@ -1,0 +1,123 @@
+//! The demonstrator under a ring raster at the default task settings: coverage, CV, transfer
+//! efficiency, drying; determinism.
+
+use rosi_coat::demo::demonstrator_rings;
+use rosi_coat::{
+    coating_metrics, drying_metrics, paintable_faces, simulate, tune_raster, Dryer, MetricsOptions,
+    RasterTuneOptions, Scene, SimulationOptions, SprayGun,
+};
+use rosi_shapes::{generate, ShapeKind, ShapeOptions};
+
+#[test]
+fn ring_raster_on_the_demonstrator() {
+    let project = rosi_cell::Project::default();
+    let (spray, dry) = (&project.tasks[0], &project.tasks[1]);
+    let mesh = generate(
+        ShapeKind::Demonstrator,
+        &ShapeOptions::default().with_target_triangles(5000),
+    );
+    let gun = SprayGun::for_task(spray);
+    let dryer = Dryer::for_task(dry);
+    let opts = SimulationOptions {
+        sample_fraction: 0.5,
+        ..SimulationOptions::default()
+    };
+    let scene = Scene::new(&mesh, gun.footprint.scale(), &opts);
+    let tuning = tune_raster(
+        &gun.footprint,
+        spray.stroke_spacing(),
+        &RasterTuneOptions::default(),
+    )
+    .unwrap();
+    let traj = demonstrator_rings(
+        spray.stroke_spacing(),
+        spray.standoff,
+        spray.speed,
+        tuning.end_extension,
+        96,
+        0.0,
+    );
+    let field = simulate(&scene, &gun.source(), &[&traj], &opts).unwrap();
+    let paintable = paintable_faces(&mesh, 0.5);
+    let target = gun.nominal_film(spray.speed, spray.stroke_spacing());
+    let m = coating_metrics(
+        &mesh,
+        &scene.samples,
+        &field,
+        &paintable,
+        gun.solids_rate() * field.on_time,
+        &MetricsOptions {
+            target: Some(target),
+            ..MetricsOptions::default()
+        },
+    );
+    eprintln!(
+        "demonstrator rings: coverage {:.2} %, mean {:.1} µm, CV {:.1} %, p5 {:.1} µm, p95 {:.1} µm, min {:.1} µm, TE {:.1} %, under-coated {} regions {:.1} cm²",
+        100.0 * m.film.coverage,
+        m.film.mean * 1e6,
+        100.0 * m.film.cv,
+        m.film.p5 * 1e6,
+        m.film.p95 * 1e6,
+        m.film.min * 1e6,
+        100.0 * m.transfer_efficiency,
+        m.under_coated_count,
+        m.under_coated_area * 1e4
+    );
+    // This simple ring raster leaves the rounded top edge of the rim thin (about 60 % of the
+    // target) and over-paints the concave foot of the dome (about 150 %): coverage 97.4 %,
+    // CV 25.3 % at 5000 triangles. Real paths come from the coverage planner.
+    assert!(m.film.coverage > 0.95, "{m:?}");
+    assert!(m.film.cv < 0.30, "{m:?}");
+    assert!(
+        m.transfer_efficiency > 0.2 && m.transfer_efficiency < 0.65,
+        "{m:?}"
+    );
+    assert!((m.film.mean / target - 1.0).abs() < 0.5);
+
+    // The dryer follows the same rings only over the top half of the profile: the rim is
+    // sprayed but not dried.
+    let dry_traj = demonstrator_rings(dry.stroke_spacing(), dry.standoff, dry.speed, 0.1, 96, 0.0);
+    let mut half = dry_traj.clone();
+    half.samples.retain(|s| s.tcp.z > 0.1);
+    let dscene = Scene::new(&mesh, gun.footprint.scale(), &opts);
+    let full = simulate(&dscene, &dryer.source(), &[&dry_traj], &opts).unwrap();
+    let part = simulate(&dscene, &dryer.source(), &[&half], &opts).unwrap();
+    let fv = field.face_values(&scene.samples);
+    let dm = MetricsOptions::default();
+    let d_full = drying_metrics(
+        &mesh,
+        &dscene.samples,
+        &full,
+        &fv,
+        m.film.threshold,
+        &paintable,
+        &dm,
+    );
+    let d_half = drying_metrics(
+        &mesh,
+        &dscene.samples,
+        &part,
+        &fv,
+        m.film.threshold,
+        &paintable,
+        &dm,
+    );
+    eprintln!(
+        "drying: full {:.2} % dried, half {:.2} % dried, {:.1} cm² sprayed but not dried",
+        100.0 * d_full.dried_fraction_of_sprayed,
+        100.0 * d_half.dried_fraction_of_sprayed,
+        d_half.sprayed_not_dried_area * 1e4
+    );
+    assert!(
+        d_full.dried_fraction_of_sprayed > d_half.dried_fraction_of_sprayed + 0.1,
+        "{d_full:?}"
+    );
+    assert!(d_half.sprayed_not_dried_count >= 1 && d_half.sprayed_not_dried_area > 0.01);
+    let biggest = &d_half.sprayed_not_dried[0];
+    assert!(biggest.centroid[2] < 0.035, "the rim: {biggest:?}");
+    assert!(biggest.area > 0.02, "the rim: {biggest:?}");
+
+    // Deterministic.
+    let again = simulate(&scene, &gun.source(), &[&traj], &opts).unwrap();
+    assert_eq!(again.values, field.values);
+}
