@@ -1,1 +1,466 @@
-//! RoSi3D coverage paths (work in progress: see issue 6).
+//! RoSi3D coverage paths: raster strokes per patch at the tool stand-off, zig-zag linked,
+//! patches ordered (TSP) and joined by clear transitions — one [`TaskPath`] per task.
+//!
+//! Entry points: [`cover`] (segmentation + tool parameters → [`TaskPath`]), [`ToolParams`]
+//! (from a task's process parameters), [`CoverOptions`]; [`PathFigures`] (the original's table
+//! 8.4: strokes, points, on-part and transition lengths); [`coverage`] (every painted point
+//! within the tool radius of a stroke?); [`slice`] (plane/mesh intersection);
+//! [`TransitionPlanner`].
+//!
+//! Method (the original's chapter 5.2, with its weak spots fixed):
+//! 1. Per patch, cutting planes perpendicular to the longer side `u` of the patch's oriented
+//!    box (top = area-weighted mean normal), spaced `d_p = 2·r − d_o` *on the surface*: where
+//!    the patch is steep along `u` the planes come closer ([`raster::plane_positions`]), so
+//!    domes and cylinders are covered to their borders.
+//! 2. Plane/mesh intersections as polylines with surface normals, resampled at the point
+//!    spacing, offset by the stand-off along the normal (spray direction = −normal).
+//! 3. Stroke ends: extended by the overspray length past outer edges of the part (mesh
+//!    boundaries and convex sharp edges; points with `on_part = false`), stopped at borders
+//!    shared with neighbouring patches (a symmetric footprint ending at a border plus the
+//!    neighbour's starting there add up to an unbroken stroke, so no trim is needed) and at
+//!    concave edges.
+//! 4. Zig-zag links between consecutive strokes; long links go through the transition planner.
+//! 5. Patch order over four traversals per patch (sweep direction × start side), greedy
+//!    nearest neighbour until the ordering TSP (`order`) is wired in; transitions by
+//!    [`TransitionPlanner`].
+//!
+//! # Examples
+//! ```
+//! use rosi_core::Warnings;
+//! use rosi_cover::{cover, coverage, CoverOptions, PathFigures, ToolParams};
+//! use rosi_segment::{segment, SegmentOptions};
+//! use rosi_shapes::{generate, ShapeKind, ShapeOptions};
+//!
+//! let cube = generate(ShapeKind::Cube, &ShapeOptions::default().with_target_triangles(1200));
+//! let mut warnings = Warnings::new();
+//! let seg = segment(&cube, &SegmentOptions::default(), &mut warnings);
+//! let tool = ToolParams::new("T_ROB1", 0.05, 0.05, 0.15, 0.2);
+//! let path = cover(&cube, &seg, &tool, &CoverOptions::default(), &mut warnings);
+//! let fig = PathFigures::of(&path);
+//! assert_eq!(fig.patches, 5);
+//! assert!(coverage(&cube, &seg, &path, 0.01).is_complete());
+//! ```
+
+pub mod coverage;
+pub mod grid;
+pub mod raster;
+pub mod slice;
+pub mod transition;
+
+use rosi_cell::{TaskSettings, TransitionStrategy};
+use rosi_core::math::{Point3, Vector3};
+use rosi_core::mesh::{Topology, TriMesh};
+use rosi_core::path::{PathPoint, PathSegment, SegmentKind, TaskPath};
+use rosi_core::units::deg;
+use rosi_core::Warnings;
+use rosi_segment::Segmentation;
+use serde::{Deserialize, Serialize};
+
+pub use coverage::{coverage, CoverageReport};
+pub use raster::PatchRaster;
+pub use slice::{slice, CutLine, CutPoint};
+pub use transition::{Transition, TransitionPlanner};
+
+/// The stage name used for warnings.
+pub const STAGE: &str = "cover";
+
+/// The process parameters of one task that shape its path (SI units).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ToolParams {
+    /// RAPID task name (`T_ROB1`).
+    pub task: String,
+    /// Tool effect radius r (m).
+    pub tool_radius: f64,
+    /// Overlap d_o of neighbouring strokes (m).
+    pub overlap: f64,
+    /// Stand-off of the TCP from the surface along the normal (m).
+    pub standoff: f64,
+    /// TCP speed along strokes (m/s).
+    pub speed: f64,
+    /// How to move between patches.
+    pub transition: TransitionStrategy,
+}
+
+impl ToolParams {
+    /// Parameters with the `auto` transition strategy.
+    #[must_use]
+    pub fn new(task: &str, tool_radius: f64, overlap: f64, standoff: f64, speed: f64) -> Self {
+        Self {
+            task: task.to_owned(),
+            tool_radius,
+            overlap,
+            standoff,
+            speed,
+            transition: TransitionStrategy::Auto,
+        }
+    }
+
+    /// The parameters of a project task.
+    #[must_use]
+    pub fn from_task(t: &TaskSettings) -> Self {
+        Self {
+            task: t.task.clone(),
+            tool_radius: t.tool_radius,
+            overlap: t.overlap,
+            standoff: t.standoff,
+            speed: t.speed,
+            transition: t.transition,
+        }
+    }
+
+    /// The stroke spacing d_p = 2·r − d_o (m), at least a tenth of the radius.
+    #[must_use]
+    pub fn spacing(&self) -> f64 {
+        (2.0 * self.tool_radius - self.overlap).max(0.1 * self.tool_radius)
+    }
+}
+
+/// Options of [`cover`] (SI units).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CoverOptions {
+    /// Distance of neighbouring points along a stroke (m). Default 10 mm.
+    pub point_spacing: f64,
+    /// How far strokes run past outer edges (m); `None`: the tool radius, so the whole
+    /// footprint passes the edge and the edge gets the full coat. Default `None`.
+    pub overspray: Option<f64>,
+    /// Trim at borders shared with a neighbouring patch (m). Default 0 (see the crate docs).
+    pub shared_trim: f64,
+    /// Edges whose faces' normals differ by more than this count as sharp (rad): convex ones
+    /// are outer edges, concave ones stop strokes. Default 30°.
+    pub sharp_angle: f64,
+    /// Lower bound of the surface gradient of the sweep coordinate used to space the planes;
+    /// bounds the plane density on faces almost perpendicular to the sweep. Default 0.1.
+    pub min_gradient: f64,
+    /// Overspray points whose surface point lies below this height along `up` are dropped
+    /// (the table top); `None`: no limit. Default `None`.
+    pub floor: Option<f64>,
+    /// The up direction (table normal). Default +z.
+    pub up: Vector3,
+    /// Allowed shortfall of the transition clearance (fraction of the stand-off). Default 0.1.
+    pub clearance_tolerance: f64,
+    /// Links between strokes longer than this many stroke spacings go through the transition
+    /// planner. Default 2.5.
+    pub max_direct_link: f64,
+}
+
+impl Default for CoverOptions {
+    fn default() -> Self {
+        Self {
+            point_spacing: 0.010,
+            overspray: None,
+            shared_trim: 0.0,
+            sharp_angle: deg(30.0),
+            min_gradient: 0.1,
+            floor: None,
+            up: Vector3::z(),
+            clearance_tolerance: 0.1,
+            max_direct_link: 2.5,
+        }
+    }
+}
+
+impl CoverOptions {
+    /// These options with `floor` set (m).
+    #[must_use]
+    pub fn with_floor(mut self, floor: Option<f64>) -> Self {
+        self.floor = floor;
+        self
+    }
+}
+
+/// One way through a patch raster: sweep order reversed or not, first stroke reversed or not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Variant {
+    reverse_sweep: bool,
+    flip: bool,
+}
+
+const VARIANTS: [Variant; 4] = [
+    Variant {
+        reverse_sweep: false,
+        flip: false,
+    },
+    Variant {
+        reverse_sweep: false,
+        flip: true,
+    },
+    Variant {
+        reverse_sweep: true,
+        flip: false,
+    },
+    Variant {
+        reverse_sweep: true,
+        flip: true,
+    },
+];
+
+/// The strokes of `raster` in the order and directions of `v`.
+fn oriented(raster: &PatchRaster, v: Variant) -> Vec<Vec<PathPoint>> {
+    let mut strokes = raster.strokes.clone();
+    if v.reverse_sweep {
+        strokes.reverse();
+    }
+    for (i, s) in strokes.iter_mut().enumerate() {
+        if (i % 2 == 1) != v.flip {
+            s.reverse();
+        }
+    }
+    strokes
+}
+
+fn ends(raster: &PatchRaster, v: Variant) -> (Point3, Point3) {
+    let s = oriented(raster, v);
+    let first = s.first().and_then(|s| s.first()).map(|p| p.tcp);
+    let last = s.last().and_then(|s| s.last()).map(|p| p.tcp);
+    (
+        first.unwrap_or_else(Point3::origin),
+        last.unwrap_or_else(Point3::origin),
+    )
+}
+
+/// The coverage path of one task over the patches of `seg` (world-frame `mesh`, the one the
+/// segmentation was made on): [`rasters`] then [`route`].
+#[must_use]
+pub fn cover(
+    mesh: &TriMesh,
+    seg: &Segmentation,
+    tool: &ToolParams,
+    opts: &CoverOptions,
+    warnings: &mut Warnings,
+) -> TaskPath {
+    let r = rasters(mesh, seg, tool, opts);
+    route(mesh, &r, tool, opts, warnings)
+}
+
+/// The raster of every patch of `seg` for `tool` (patches without strokes are left out), in
+/// patch order.
+#[must_use]
+pub fn rasters(
+    mesh: &TriMesh,
+    seg: &Segmentation,
+    tool: &ToolParams,
+    opts: &CoverOptions,
+) -> Vec<PatchRaster> {
+    let topo = Topology::build(mesh);
+    let ctx = raster::RasterContext {
+        mesh,
+        topo: &topo,
+        seg,
+        tool,
+        opts,
+    };
+    seg.patches.iter().filter_map(|p| ctx.raster(p)).collect()
+}
+
+/// Order the `rasters` (four traversals per patch: sweep direction × start side), link their
+/// strokes zig-zag and join the patches by transitions ([`TransitionPlanner`] with the tool's
+/// strategy). Problems (transitions without the full clearance, failed ordering) become
+/// warnings.
+#[must_use]
+pub fn route(
+    mesh: &TriMesh,
+    rasters: &[PatchRaster],
+    tool: &ToolParams,
+    opts: &CoverOptions,
+    warnings: &mut Warnings,
+) -> TaskPath {
+    let mut path = TaskPath {
+        task: tool.task.clone(),
+        standoff: tool.standoff,
+        speed: tool.speed,
+        tool_radius: tool.tool_radius,
+        segments: Vec::new(),
+    };
+    if rasters.is_empty() {
+        return path;
+    }
+    let ends_of: Vec<Vec<(Point3, Point3)>> = rasters
+        .iter()
+        .map(|r| VARIANTS.iter().map(|&v| ends(r, v)).collect())
+        .collect();
+    let visits = nearest_neighbour(&ends_of);
+    let planner = TransitionPlanner::new(mesh, tool.standoff, opts.clearance_tolerance, opts.up);
+    let mut unclear = 0usize;
+    let mut prev_exit: Option<PathPoint> = None;
+    for (item, alt) in visits {
+        let raster = &rasters[item];
+        let strokes = oriented(raster, VARIANTS[alt.min(3)]);
+        for (i, stroke) in strokes.into_iter().enumerate() {
+            let (Some(first), Some(last)) = (stroke.first().copied(), stroke.last().copied())
+            else {
+                continue;
+            };
+            if let Some(prev) = prev_exit {
+                let link = i > 0;
+                let direct = (first.tcp - prev.tcp).norm() <= opts.max_direct_link * tool.spacing();
+                let points = if link && direct {
+                    vec![
+                        PathPoint {
+                            on_part: false,
+                            ..prev
+                        },
+                        PathPoint {
+                            on_part: false,
+                            ..first
+                        },
+                    ]
+                } else {
+                    let t = planner.plan(&prev, &first, tool.transition);
+                    if !t.clear {
+                        unclear += 1;
+                    }
+                    t.points
+                };
+                path.segments.push(PathSegment {
+                    kind: if link {
+                        SegmentKind::Link
+                    } else {
+                        SegmentKind::Transition
+                    },
+                    patch: link.then_some(raster.patch),
+                    tool_on: false,
+                    points,
+                });
+            }
+            path.segments.push(PathSegment {
+                kind: SegmentKind::Stroke,
+                patch: Some(raster.patch),
+                tool_on: true,
+                points: stroke,
+            });
+            prev_exit = Some(last);
+        }
+    }
+    if unclear > 0 {
+        warnings.push(
+            STAGE,
+            "transition-not-clear",
+            format!(
+                "{}: {unclear} transition(s) come closer to the part than {:.0} % of the stand-off",
+                tool.task,
+                100.0 * (1.0 - opts.clearance_tolerance)
+            ),
+        );
+    }
+    path
+}
+
+/// A visiting order over items with alternative (entry, exit) pairs: greedy nearest
+/// neighbour from every start (up to 200 items; from item 0 above), the shortest travel kept
+/// (ties: the first start).
+fn nearest_neighbour(ends: &[Vec<(Point3, Point3)>]) -> Vec<(usize, usize)> {
+    let mut best: Option<(f64, Vec<(usize, usize)>)> = None;
+    let starts: Vec<(usize, usize)> = if ends.len() <= 200 {
+        ends.iter()
+            .enumerate()
+            .flat_map(|(i, a)| (0..a.len()).map(move |k| (i, k)))
+            .collect()
+    } else {
+        vec![(0, 0)]
+    };
+    for start in starts {
+        let (len, tour) = greedy_from(ends, start);
+        if best.as_ref().is_none_or(|(b, _)| len < *b) {
+            best = Some((len, tour));
+        }
+    }
+    best.map(|(_, t)| t).unwrap_or_default()
+}
+
+fn greedy_from(ends: &[Vec<(Point3, Point3)>], start: (usize, usize)) -> (f64, Vec<(usize, usize)>) {
+    let mut done = vec![false; ends.len()];
+    let mut out = Vec::with_capacity(ends.len());
+    done[start.0] = true;
+    out.push(start);
+    let mut at = ends[start.0][start.1].1;
+    let mut total = 0.0;
+    for _ in 1..ends.len() {
+        let mut best: Option<(f64, usize, usize)> = None;
+        for (i, alts) in ends.iter().enumerate() {
+            if done[i] {
+                continue;
+            }
+            for (a, (entry, _)) in alts.iter().enumerate() {
+                let d = (entry - at).norm();
+                if best.is_none_or(|(bd, ..)| d < bd) {
+                    best = Some((d, i, a));
+                }
+            }
+        }
+        let Some((d, i, a)) = best else { break };
+        done[i] = true;
+        at = ends[i][a].1;
+        total += d;
+        out.push((i, a));
+    }
+    (total, out)
+}
+
+/// The figures of a task path (the original's table 8.4).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PathFigures {
+    /// RAPID task name.
+    pub task: String,
+    /// Patches with strokes.
+    pub patches: usize,
+    /// Strokes.
+    pub strokes: usize,
+    /// Path points over all segments.
+    pub points: usize,
+    /// TCP length of the strokes (m), overspray extensions included.
+    pub stroke_length: f64,
+    /// TCP length of the strokes over the part (between points with `on_part`) (m).
+    pub on_part_length: f64,
+    /// TCP length of the zig-zag links (m).
+    pub link_length: f64,
+    /// TCP length of the transitions between patches (m).
+    pub transition_length: f64,
+    /// Total TCP length (m).
+    pub total_length: f64,
+    /// Transition length / total length (0 for an empty path).
+    pub transition_share: f64,
+}
+
+impl PathFigures {
+    /// The figures of `path`.
+    #[must_use]
+    pub fn of(path: &TaskPath) -> Self {
+        let mut patches: Vec<_> = path.segments.iter().filter_map(|s| s.patch).collect();
+        patches.sort_unstable();
+        patches.dedup();
+        let strokes = path
+            .segments
+            .iter()
+            .filter(|s| s.kind == SegmentKind::Stroke)
+            .count();
+        let on_part_length = path
+            .segments
+            .iter()
+            .filter(|s| s.kind == SegmentKind::Stroke)
+            .flat_map(|s| s.points.windows(2))
+            .filter(|w| w[0].on_part && w[1].on_part)
+            .map(|w| (w[1].tcp - w[0].tcp).norm())
+            .sum();
+        let stroke_length = path.length_of(SegmentKind::Stroke);
+        let link_length = path.length_of(SegmentKind::Link);
+        let transition_length = path.length_of(SegmentKind::Transition);
+        let total_length: f64 = path.segments.iter().map(PathSegment::length).sum();
+        Self {
+            task: path.task.clone(),
+            patches: patches.len(),
+            strokes,
+            points: path.point_count(),
+            stroke_length,
+            on_part_length,
+            link_length,
+            transition_length,
+            total_length,
+            transition_share: if total_length > 0.0 {
+                transition_length / total_length
+            } else {
+                0.0
+            },
+        }
+    }
+}

@@ -1,0 +1,310 @@
+//! Raster strokes of one patch: cutting planes perpendicular to the patch frame's `u`, spaced so
+//! that neighbouring strokes are at most the stroke spacing apart *on the surface*, stroke ends
+//! extended past outer edges and stopped at borders shared with other patches.
+
+use rosi_core::math::{Point3, Vector3};
+use rosi_core::mesh::{EdgeKey, Topology, TriMesh};
+use rosi_core::path::PathPoint;
+use rosi_core::{FaceId, PatchId};
+use rosi_segment::{Patch, PatchFrame, Segmentation};
+
+use crate::slice::{slice, CutLine, CutPoint};
+use crate::{CoverOptions, ToolParams};
+
+/// The strokes of one patch, in sweep order (along the frame's `u`), each running towards
+/// `+v` (before zig-zag linking reverses every other one).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PatchRaster {
+    /// The patch.
+    pub patch: PatchId,
+    /// The strokes: TCP points at the stand-off, `on_part = false` on overspray extensions.
+    pub strokes: Vec<Vec<PathPoint>>,
+}
+
+/// How a stroke ends where its cut line leaves the patch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum EndKind {
+    /// An outer edge of the part (a mesh boundary or a convex sharp edge): extend past it.
+    Outer,
+    /// A smooth border with another painted patch: stop there, trimmed by the shared trim.
+    Shared,
+    /// A concave sharp edge or a smooth border to an unpainted face: stop at the border.
+    Stop,
+}
+
+pub(crate) struct RasterContext<'a> {
+    pub mesh: &'a TriMesh,
+    pub topo: &'a Topology,
+    pub seg: &'a Segmentation,
+    pub tool: &'a ToolParams,
+    pub opts: &'a CoverOptions,
+}
+
+/// The cutting-plane positions along `frame.u` for `faces`: the surface distance between
+/// neighbouring planes is estimated per band of the sweep from the steepest face there
+/// (`|∇u|` on the surface is `sqrt(1 − (u·n)²)`, bounded below by `min_gradient`), and the
+/// planes are spread evenly in that surface distance, with at most half a spacing before the
+/// first and after the last.
+#[must_use]
+pub fn plane_positions(
+    mesh: &TriMesh,
+    faces: &[FaceId],
+    frame: &PatchFrame,
+    spacing: f64,
+    min_gradient: f64,
+) -> Vec<f64> {
+    let u0 = frame.origin.coords.dot(&frame.u);
+    let (lo, hi) = (u0 + frame.min[0], u0 + frame.max[0]);
+    let extent = hi - lo;
+    if extent.is_nan() || spacing.is_nan() || extent <= 0.0 || spacing <= 0.0 {
+        return vec![0.5 * (lo + hi)];
+    }
+    let bins = ((extent / spacing * 8.0).ceil() as usize).clamp(1, 100_000);
+    let width = extent / bins as f64;
+    let mut grad = vec![1.0f64; bins];
+    let bin = |x: f64| (((x - lo) / width).floor().max(0.0) as usize).min(bins - 1);
+    for &f in faces {
+        let Some(n) = mesh.face_normal(f) else {
+            continue;
+        };
+        let g = (1.0 - n.dot(&frame.u).powi(2))
+            .max(0.0)
+            .sqrt()
+            .max(min_gradient);
+        let t = mesh.triangle(f);
+        let us = t.map(|p| p.coords.dot(&frame.u));
+        let (a, b) = (us[0].min(us[1]).min(us[2]), us[0].max(us[1]).max(us[2]));
+        for slot in &mut grad[bin(a)..=bin(b)] {
+            *slot = slot.min(g);
+        }
+    }
+    // Cumulative surface distance at the bin borders.
+    let mut cum = Vec::with_capacity(bins + 1);
+    cum.push(0.0);
+    for g in &grad {
+        let last = cum.last().copied().unwrap_or(0.0);
+        cum.push(last + width / g);
+    }
+    let total = cum.last().copied().unwrap_or(0.0);
+    let n = ((total / spacing).ceil() as usize).max(1);
+    let first = 0.5 * (total - (n - 1) as f64 * spacing);
+    let mut out = Vec::with_capacity(n);
+    let mut j = 0;
+    for k in 0..n {
+        let s = first + k as f64 * spacing;
+        while j + 1 < bins && cum[j + 1] < s {
+            j += 1;
+        }
+        let t = ((s - cum[j]) / (cum[j + 1] - cum[j])).clamp(0.0, 1.0);
+        let c = lo + (j as f64 + t) * width;
+        out.push(c.clamp(lo + 1e-9 * extent, hi - 1e-9 * extent));
+    }
+    out
+}
+
+/// A point of a stroke before offsetting.
+#[derive(Clone, Copy, Debug)]
+struct SurfPoint {
+    p: Point3,
+    n: Vector3,
+    on_part: bool,
+}
+
+fn resample(points: &[CutPoint], spacing: f64) -> Vec<SurfPoint> {
+    let mut cum = vec![0.0];
+    for w in points.windows(2) {
+        let l = cum.last().copied().unwrap_or(0.0);
+        cum.push(l + (w[1].p - w[0].p).norm());
+    }
+    let total = cum.last().copied().unwrap_or(0.0);
+    let m = ((total / spacing).ceil() as usize).max(1);
+    let mut out = Vec::with_capacity(m + 1);
+    let mut j = 0;
+    for i in 0..=m {
+        let s = total * i as f64 / m as f64;
+        while j + 2 < points.len() && cum[j + 1] < s {
+            j += 1;
+        }
+        let len = cum[j + 1] - cum[j];
+        let t = if len > 0.0 {
+            ((s - cum[j]) / len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (a, b) = (&points[j], &points[j + 1]);
+        let n = (a.n * (1.0 - t) + b.n * t)
+            .try_normalize(1e-12)
+            .unwrap_or(a.n);
+        out.push(SurfPoint {
+            p: a.p + (b.p - a.p) * t,
+            n,
+            on_part: true,
+        });
+    }
+    out
+}
+
+impl RasterContext<'_> {
+    /// How the cut line ends at `point` in `face`.
+    fn end_kind(&self, face: FaceId, edge: EdgeKey, point: &Point3) -> EndKind {
+        let Some(e) = self.topo.find_edge(edge.a, edge.b) else {
+            return EndKind::Outer;
+        };
+        let Some(&g) = self.topo.edge_faces(e).iter().find(|&&g| g != face) else {
+            return EndKind::Outer;
+        };
+        let (Some(nf), Some(ng)) = (self.mesh.face_normal(face), self.mesh.face_normal(g)) else {
+            return EndKind::Stop;
+        };
+        let painted = self.seg.patch_of_face[g.idx()].is_some();
+        if nf.dot(&ng) >= self.opts.sharp_angle.cos() {
+            return if painted {
+                EndKind::Shared
+            } else {
+                EndKind::Stop
+            };
+        }
+        let convex = (self.mesh.face_centroid(g) - point).dot(&nf) < 0.0;
+        if convex {
+            EndKind::Outer
+        } else {
+            EndKind::Stop
+        }
+    }
+
+    fn overspray(&self) -> f64 {
+        self.opts.overspray.unwrap_or(self.tool.tool_radius)
+    }
+
+    /// Apply the end rule at the start (`at_start`) or end of `pts`.
+    fn finish_end(&self, pts: &mut Vec<SurfPoint>, kind: EndKind, at_start: bool) {
+        if pts.len() < 2 {
+            return;
+        }
+        if at_start {
+            pts.reverse();
+        }
+        match kind {
+            EndKind::Stop => {}
+            EndKind::Shared => trim_end(pts, self.opts.shared_trim),
+            EndKind::Outer => {
+                let last = pts[pts.len() - 1];
+                let prev = pts[pts.len() - 2];
+                if let Some(t) = (last.p - prev.p).try_normalize(1e-15) {
+                    let ext = self.overspray();
+                    let step = self.opts.point_spacing.max(1e-4);
+                    let k = (ext / step).ceil() as usize;
+                    let up = self.opts.up;
+                    for i in 1..=k {
+                        let d = (i as f64 * step).min(ext);
+                        let p = last.p + t * d;
+                        if self.opts.floor.is_some_and(|f| p.coords.dot(&up) < f) {
+                            break;
+                        }
+                        pts.push(SurfPoint {
+                            p,
+                            n: last.n,
+                            on_part: false,
+                        });
+                    }
+                }
+            }
+        }
+        if at_start {
+            pts.reverse();
+        }
+    }
+
+    fn to_path(&self, pts: &[SurfPoint]) -> Vec<PathPoint> {
+        pts.iter()
+            .map(|s| PathPoint {
+                tcp: s.p + s.n * self.tool.standoff,
+                dir: -s.n,
+                surface: s.p,
+                on_part: s.on_part,
+            })
+            .collect()
+    }
+
+    fn stroke(&self, line: &CutLine, frame: &PatchFrame) -> Vec<PathPoint> {
+        let mut line = line.clone();
+        let v = |p: &Point3| (p - frame.origin).dot(&frame.v);
+        let first = line.points[0].p;
+        let last = line.points[line.points.len() - 1].p;
+        if v(&last) < v(&first) {
+            line.points.reverse();
+            if let Some(f) = &mut line.end_faces {
+                f.swap(0, 1);
+            }
+        }
+        let mut pts = resample(&line.points, self.opts.point_spacing.max(1e-4));
+        if let Some([f0, f1]) = line.end_faces {
+            let k0 = self.end_kind(f0, line.points[0].edge, &line.points[0].p);
+            let n = line.points.len() - 1;
+            let k1 = self.end_kind(f1, line.points[n].edge, &line.points[n].p);
+            self.finish_end(&mut pts, k1, false);
+            self.finish_end(&mut pts, k0, true);
+        }
+        self.to_path(&pts)
+    }
+
+    /// The raster of `patch`.
+    pub fn raster(&self, patch: &Patch) -> Option<PatchRaster> {
+        let frame = self.seg.frame(self.mesh, patch.id)?;
+        let spacing = self.tool.spacing();
+        let planes = plane_positions(
+            self.mesh,
+            &patch.faces,
+            &frame,
+            spacing,
+            self.opts.min_gradient,
+        );
+        let cuts = slice(self.mesh, &patch.faces, &frame.u, &planes);
+        let mut strokes = Vec::new();
+        for lines in cuts {
+            let mut pieces: Vec<Vec<PathPoint>> = lines
+                .iter()
+                .filter(|l| l.points.len() >= 2)
+                .map(|l| self.stroke(l, &frame))
+                .filter(|s| s.len() >= 2)
+                .collect();
+            pieces.sort_by(|a, b| {
+                let va = (a[0].surface - frame.origin).dot(&frame.v);
+                let vb = (b[0].surface - frame.origin).dot(&frame.v);
+                va.total_cmp(&vb)
+            });
+            strokes.extend(pieces);
+        }
+        (!strokes.is_empty()).then_some(PatchRaster {
+            patch: patch.id,
+            strokes,
+        })
+    }
+}
+
+/// Remove `length` from the end of `pts`, keeping at least a short piece around the middle.
+fn trim_end(pts: &mut Vec<SurfPoint>, length: f64) {
+    if length <= 0.0 || pts.len() < 2 {
+        return;
+    }
+    let total: f64 = pts.windows(2).map(|w| (w[1].p - w[0].p).norm()).sum();
+    let keep = (total - length).max(0.5 * total);
+    let mut acc = 0.0;
+    for i in 1..pts.len() {
+        let l = (pts[i].p - pts[i - 1].p).norm();
+        if acc + l >= keep {
+            let t = if l > 0.0 { (keep - acc) / l } else { 0.0 };
+            let (a, b) = (pts[i - 1], pts[i]);
+            pts.truncate(i);
+            pts.push(SurfPoint {
+                p: a.p + (b.p - a.p) * t,
+                n: (a.n * (1.0 - t) + b.n * t)
+                    .try_normalize(1e-12)
+                    .unwrap_or(a.n),
+                on_part: true,
+            });
+            return;
+        }
+        acc += l;
+    }
+}

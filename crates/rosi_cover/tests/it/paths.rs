@@ -1,0 +1,87 @@
+//! Coverage, figures and determinism of the task paths on the built-in parts.
+
+use rosi_core::path::SegmentKind;
+use rosi_cover::{coverage, PathFigures};
+use rosi_shapes::ShapeKind;
+
+use crate::{plan, shape, tools};
+
+#[test]
+fn every_builtin_part_is_covered_by_both_tools() {
+    for kind in ShapeKind::ALL {
+        let mesh = shape(kind, 4_000);
+        for tool in tools() {
+            let (seg, path, w) = plan(&mesh, &tool);
+            let fig = PathFigures::of(&path);
+            let cov = coverage(&mesh, &seg, &path, 0.25 * tool.tool_radius);
+            eprintln!(
+                "{kind} {}: {} patches, {} strokes, {} points, on-part {:.2} m, strokes {:.2} m, links {:.2} m, transitions {:.2} m, share {:.1} %, coverage {}/{} worst {:.1} mm, warnings {:?}",
+                tool.task,
+                seg.patches.len(),
+                fig.strokes,
+                fig.points,
+                fig.on_part_length,
+                fig.stroke_length,
+                fig.link_length,
+                fig.transition_length,
+                100.0 * fig.transition_share,
+                cov.samples - cov.uncovered,
+                cov.samples,
+                cov.worst * 1e3,
+                w.items().iter().map(|i| &i.code).collect::<Vec<_>>()
+            );
+            assert!(cov.samples > 100, "{kind}");
+            assert!(
+                cov.is_complete(),
+                "{kind} {}: {} of {} samples uncovered (worst {:.1} mm, first at {:?})",
+                tool.task,
+                cov.uncovered,
+                cov.samples,
+                cov.worst * 1e3,
+                cov.first_uncovered
+            );
+        }
+    }
+}
+
+#[test]
+fn transition_shares_meet_the_targets() {
+    let sprayer = &tools()[0];
+    for (kind, limit) in [(ShapeKind::Demonstrator, 0.05), (ShapeKind::Cube, 0.10)] {
+        let mesh = shape(kind, 6_000);
+        let (_, path, _) = plan(&mesh, sprayer);
+        let fig = PathFigures::of(&path);
+        assert!(
+            fig.transition_share <= limit,
+            "{kind}: transition share {:.1} % > {:.0} %",
+            100.0 * fig.transition_share,
+            100.0 * limit
+        );
+    }
+}
+
+#[test]
+fn paths_are_deterministic_and_well_formed() {
+    let mesh = shape(ShapeKind::PlateHoles, 3_000);
+    let tool = &tools()[0];
+    let (_, a, _) = plan(&mesh, tool);
+    let (_, b, _) = plan(&mesh, tool);
+    assert_eq!(a, b);
+    assert!(!a.segments.is_empty());
+    for (i, s) in a.segments.iter().enumerate() {
+        assert!(s.points.len() >= 2, "segment {i}");
+        assert_eq!(s.tool_on, s.kind == SegmentKind::Stroke);
+        for p in &s.points {
+            assert!((p.dir.norm() - 1.0).abs() < 1e-9);
+            if s.kind == SegmentKind::Stroke {
+                // The TCP sits at the stand-off from the aimed-at surface point.
+                assert!(((p.surface - p.tcp).norm() - tool.standoff).abs() < 1e-9);
+            }
+        }
+        // Consecutive segments meet.
+        if let Some(next) = a.segments.get(i + 1) {
+            let gap = (s.points.last().unwrap().tcp - next.points[0].tcp).norm();
+            assert!(gap < 1e-12, "gap {gap} after segment {i}");
+        }
+    }
+}
