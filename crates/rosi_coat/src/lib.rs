@@ -12,9 +12,12 @@
 //!   efficiency, under-coated regions, sprayed-but-not-dried area;
 //! - [`tune_raster`]: the raster spacing and edge extension that minimise CV for a gun on a
 //!   plane, against the plain rule 2r − overlap;
-//! - [`histogram_svg`]: a thickness histogram picture.
+//! - [`histogram_svg`]: a thickness histogram picture;
+//! - [`simulate_cell`]: the whole stage for a project (every task's trajectory), with the
+//!   `report.json` figures ([`CoatingFigures`]).
 
 mod bvh;
+mod cell;
 pub mod demo;
 mod footprint;
 mod histogram;
@@ -24,6 +27,10 @@ mod simulate;
 mod tune;
 
 pub use bvh::TriangleBvh;
+pub use cell::{
+    simulate_cell, CellCoating, CellCoatingOptions, CoatingFigures, DryingFigures, FilmFigures,
+    RasterFigures, RegionFigures, TaskCoating,
+};
 pub use footprint::{beta_fn, erf, Footprint, FootprintEval};
 pub use histogram::{histogram_svg, HistogramOptions};
 pub use metrics::{

@@ -121,3 +121,53 @@ fn ring_raster_on_the_demonstrator() {
     let again = simulate(&scene, &gun.source(), &[&traj], &opts).unwrap();
     assert_eq!(again.values, field.values);
 }
+
+#[test]
+fn cell_stage_reports_both_tasks() {
+    use rosi_coat::{simulate_cell, CellCoatingOptions};
+    let project = rosi_cell::Project::default();
+    let (spray, dry) = (&project.tasks[0], &project.tasks[1]);
+    let mesh = generate(
+        ShapeKind::Demonstrator,
+        &ShapeOptions::default().with_target_triangles(2000),
+    );
+    let mut t1 = demonstrator_rings(
+        spray.stroke_spacing(),
+        spray.standoff,
+        spray.speed,
+        0.05,
+        64,
+        0.0,
+    );
+    t1.task = spray.task.clone();
+    let mut t2 = demonstrator_rings(dry.stroke_spacing(), dry.standoff, dry.speed, 0.1, 64, 0.0);
+    t2.task = dry.task.clone();
+    let opts = CellCoatingOptions {
+        simulation: SimulationOptions {
+            sample_fraction: 1.0,
+            ..SimulationOptions::default()
+        },
+        ..CellCoatingOptions::default()
+    };
+    let c = simulate_cell(&project, &mesh, &[t2.clone(), t1.clone()], &opts).unwrap();
+    assert_eq!(c.tasks.len(), 2);
+    assert_eq!(c.tasks[0].task, "T_ROB1");
+    let f = c.figures();
+    let film = f[0].film.as_ref().unwrap();
+    assert!((film.target_um - 52.0).abs() < 0.01, "{film:?}");
+    assert!(film.coverage_percent > 90.0 && film.cv_percent > 0.0);
+    let raster = film.raster.as_ref().unwrap();
+    assert!(raster.optimised_cv_percent < raster.plain_cv_percent);
+    assert!(f[1].drying.as_ref().unwrap().dried_percent_of_sprayed > 50.0);
+    let faces = c.film_faces_um();
+    assert_eq!(faces.len(), mesh.face_count());
+    assert!(
+        faces.iter().any(|v| v.is_nan()),
+        "the bottom is not paintable"
+    );
+    let (v, a) = c.film_samples_um();
+    assert_eq!(v.len(), a.len());
+    // Same input, same figures.
+    let again = simulate_cell(&project, &mesh, &[t1, t2], &opts).unwrap();
+    assert_eq!(again.figures(), f);
+}
