@@ -36,4 +36,16 @@ if ! command -v cargo >/dev/null 2>&1; then
   echo "install-deps: no Rust toolchain found (cargo). Install Rust (rustup) first." >&2
   exit 1
 fi
+# rapidchecker (PyPI, AGPL, called as an external tool only) checks the generated RAPID in the
+# rosi_rapid tests; they look for it in this venv and skip with a note when it is missing.
+venv="$HOME/.cache/rosi3d/venv"
+if ! "$venv/bin/python" -m rapidchecker --help >/dev/null 2>&1; then
+  if command -v python3 >/dev/null 2>&1 && python3 -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
+    echo "install-deps: installing rapidchecker into $venv"
+    { python3 -m venv "$venv" && "$venv/bin/pip" install -q rapidchecker==0.1.5; } \
+      || echo "install-deps: rapidchecker could not be installed; its tests will be skipped" >&2
+  else
+    echo "install-deps: python >= 3.11 not found; rapidchecker tests will be skipped" >&2
+  fi
+fi
 echo "install-deps: ok ($(cargo --version))"
