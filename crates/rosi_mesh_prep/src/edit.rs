@@ -28,6 +28,24 @@ fn tri_normal(p: &Point3, q: &Point3, r: &Point3) -> Vector3 {
     (q - p).cross(&(r - p))
 }
 
+/// Barycentric coordinates of `q` (a point of triangle abc), clamped and normalised; equal
+/// weights for a degenerate triangle.
+fn barycentric(q: &Point3, a: &Point3, b: &Point3, c: &Point3) -> [f64; 3] {
+    let n = tri_normal(a, b, c);
+    let nn = n.norm_squared();
+    if nn <= 0.0 {
+        return [1.0 / 3.0; 3];
+    }
+    let wa = tri_normal(q, b, c).dot(&n).max(0.0);
+    let wb = tri_normal(a, q, c).dot(&n).max(0.0);
+    let wc = tri_normal(a, b, q).dot(&n).max(0.0);
+    let s = wa + wb + wc;
+    if s <= 0.0 {
+        return [1.0 / 3.0; 3];
+    }
+    [wa / s, wb / s, wc / s]
+}
+
 /// Projection onto the input surface: triangles by region, feature segments by chain.
 pub(crate) struct Projector {
     pos: Vec<Point3>,
@@ -36,10 +54,17 @@ pub(crate) struct Projector {
     tri_bvh: Bvh,
     segs: Vec<(u32, u32, ChainId)>,
     seg_bvh: Bvh,
+    /// Target edge length per input vertex (interpolated at projected points).
+    sizes: Vec<f64>,
 }
 
 impl Projector {
-    pub(crate) fn new(pos: &[Point3], tris: &[[u32; 3]], analysis: &Analysis) -> Self {
+    pub(crate) fn new(
+        pos: &[Point3],
+        tris: &[[u32; 3]],
+        analysis: &Analysis,
+        sizes: Vec<f64>,
+    ) -> Self {
         let boxes: Vec<_> = tris
             .iter()
             .map(|t| bounds(&t.map(|v| pos[v as usize])))
@@ -60,11 +85,13 @@ impl Projector {
             tri_bvh: Bvh::build(&boxes),
             segs,
             seg_bvh: Bvh::build(&sboxes),
+            sizes,
         }
     }
 
-    /// The closest point to `p` on the input faces of `region`.
-    pub(crate) fn onto_region(&self, p: &Point3, region: u32) -> Point3 {
+    /// The closest point to `p` on the input faces of `region` and the target edge length
+    /// there (`None` if the region has no faces).
+    pub(crate) fn onto_region(&self, p: &Point3, region: u32) -> Option<(Point3, f64)> {
         self.tri_bvh
             .closest(p, |i| {
                 if self.tri_region[i as usize] != region {
@@ -74,11 +101,18 @@ impl Projector {
                 let q = closest_on_triangle(p, a, b, c);
                 Some(((q - p).norm_squared(), q))
             })
-            .map_or(*p, |(_, _, q)| q)
+            .map(|(i, _, q)| {
+                let t = self.tris[i as usize];
+                let [a, b, c] = t.map(|v| self.pos[v as usize]);
+                let w = barycentric(&q, &a, &b, &c);
+                let s = t.map(|v| self.sizes[v as usize]);
+                (q, w[0] * s[0] + w[1] * s[1] + w[2] * s[2])
+            })
     }
 
-    /// The closest point to `p` on the input feature line `chain`.
-    pub(crate) fn onto_chain(&self, p: &Point3, chain: ChainId) -> Point3 {
+    /// The closest point to `p` on the input feature line `chain` and the target edge length
+    /// there (`None` if the chain has no segments).
+    pub(crate) fn onto_chain(&self, p: &Point3, chain: ChainId) -> Option<(Point3, f64)> {
         self.seg_bvh
             .closest(p, |i| {
                 let (a, b, c) = self.segs[i as usize];
@@ -88,7 +122,20 @@ impl Projector {
                 let q = closest_on_segment(p, &self.pos[a as usize], &self.pos[b as usize]);
                 Some(((q - p).norm_squared(), q))
             })
-            .map_or(*p, |(_, _, q)| q)
+            .map(|(i, _, q)| {
+                let (a, b, _) = self.segs[i as usize];
+                let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+                let d2 = (pb - pa).norm_squared();
+                let t = if d2 > 0.0 {
+                    ((q - pa).dot(&(pb - pa)) / d2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (
+                    q,
+                    (1.0 - t) * self.sizes[a as usize] + t * self.sizes[b as usize],
+                )
+            })
     }
 
     /// The distance from `p` to the whole input surface.
@@ -115,16 +162,23 @@ pub(crate) struct EditMesh {
     vbound: Vec<bool>,
     vtarget: Vec<u8>,
     pub(crate) features: FxHashMap<u64, FeatureEdge>,
-    hi2: f64,
-    lo2: f64,
+    /// Target edge length per vertex (m).
+    vlen: Vec<f64>,
     min_n2: f64,
     nb_a: Vec<u32>,
     nb_b: Vec<u32>,
 }
 
 impl EditMesh {
-    /// A working copy of the input with target edge length `l`.
-    pub(crate) fn new(pos: &[Point3], tris: &[[u32; 3]], analysis: &Analysis, l: f64) -> Self {
+    /// A working copy of the input with target edge lengths `vlen` per vertex (the smallest
+    /// is `l_min`).
+    pub(crate) fn new(
+        pos: &[Point3],
+        tris: &[[u32; 3]],
+        analysis: &Analysis,
+        vlen: Vec<f64>,
+        l_min: f64,
+    ) -> Self {
         let nv = pos.len();
         let mut vf = vec![Vec::new(); nv];
         for (f, t) in tris.iter().enumerate() {
@@ -138,7 +192,6 @@ impl EditMesh {
             .iter()
             .map(|(k, fe)| (key(k.a.0, k.b.0), *fe))
             .collect();
-        let (hi, lo) = (4.0 / 3.0 * l, 4.0 / 5.0 * l);
         Self {
             pos: pos.to_vec(),
             faces: tris.to_vec(),
@@ -150,9 +203,8 @@ impl EditMesh {
             vbound: analysis.boundary.clone(),
             vtarget: analysis.target_valence.clone(),
             features,
-            hi2: hi * hi,
-            lo2: lo * lo,
-            min_n2: (1e-10 * l * l).powi(2),
+            vlen,
+            min_n2: (1e-10 * l_min * l_min).powi(2),
             nb_a: Vec::new(),
             nb_b: Vec::new(),
         }
@@ -165,6 +217,23 @@ impl EditMesh {
 
     fn len2(&self, a: u32, b: u32) -> f64 {
         (self.pos[a as usize] - self.pos[b as usize]).norm_squared()
+    }
+
+    /// The target length of edge ab: the mean of its vertices' targets.
+    fn target(&self, a: u32, b: u32) -> f64 {
+        0.5 * (self.vlen[a as usize] + self.vlen[b as usize])
+    }
+
+    /// (4/3 · target)²: longer edges are split.
+    fn hi2(&self, a: u32, b: u32) -> f64 {
+        let t = 4.0 / 3.0 * self.target(a, b);
+        t * t
+    }
+
+    /// (4/5 · target)²: shorter edges are collapsed.
+    fn lo2(&self, a: u32, b: u32) -> f64 {
+        let t = 4.0 / 5.0 * self.target(a, b);
+        t * t
     }
 
     /// All edges of live faces, sorted by key.
@@ -225,6 +294,7 @@ impl EditMesh {
         kind: VertexKind,
         chain: Option<ChainId>,
         boundary: bool,
+        len: f64,
     ) -> u32 {
         #[expect(
             clippy::cast_possible_truncation,
@@ -237,6 +307,7 @@ impl EditMesh {
         self.vchain.push(chain);
         self.vbound.push(boundary);
         self.vtarget.push(if boundary { 4 } else { 6 });
+        self.vlen.push(len);
         m
     }
 
@@ -252,7 +323,7 @@ impl EditMesh {
                 .filter_map(|k| {
                     let (a, b) = unkey(k);
                     let l2 = self.len2(a, b);
-                    (l2 > self.hi2).then_some((l2, k))
+                    (l2 > self.hi2(a, b)).then_some((l2, k))
                 })
                 .collect();
             if long.is_empty() {
@@ -261,7 +332,7 @@ impl EditMesh {
             long.par_sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
             for (_, k) in long {
                 let (a, b) = unkey(k);
-                if self.len2(a, b) > self.hi2 && self.split(a, b) {
+                if self.len2(a, b) > self.hi2(a, b) && self.split(a, b) {
                     count += 1;
                 }
             }
@@ -285,7 +356,8 @@ impl EditMesh {
             (_, Some(_)) => VertexKind::Line,
             (_, None) => VertexKind::Regular,
         };
-        let m = self.new_vertex(p, kind, feat.map(|f| f.chain), fs.len() == 1);
+        let len = self.target(a, b);
+        let m = self.new_vertex(p, kind, feat.map(|f| f.chain), fs.len() == 1, len);
         if let Some(fe) = feat {
             self.features.insert(key(a, m), fe);
             self.features.insert(key(m, b), fe);
@@ -328,7 +400,7 @@ impl EditMesh {
             .filter_map(|k| {
                 let (a, b) = unkey(k);
                 let l2 = self.len2(a, b);
-                (l2 < self.lo2).then_some((l2, k))
+                (l2 < self.lo2(a, b)).then_some((l2, k))
             })
             .collect();
         short.par_sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
@@ -338,7 +410,7 @@ impl EditMesh {
             if self.vf[a as usize].is_empty() || self.vf[b as usize].is_empty() {
                 continue;
             }
-            if self.len2(a, b) >= self.lo2 {
+            if self.len2(a, b) >= self.lo2(a, b) {
                 continue;
             }
             // Remove the vertex of lower rank (regular < line < corner); on a tie try both.
@@ -455,7 +527,7 @@ impl EditMesh {
         }
         let pb = self.pos[b as usize];
         for &x in na {
-            if x != b && (pb - self.pos[x as usize]).norm_squared() > self.hi2 {
+            if x != b && (pb - self.pos[x as usize]).norm_squared() > self.hi2(b, x) {
                 return false;
             }
         }
@@ -610,11 +682,12 @@ impl EditMesh {
     /// Tangential smoothing (area-weighted centroid of the one-ring) followed by projection;
     /// steps that would flip a face are undone. Returns the number of vertices undone.
     pub(crate) fn smooth(&mut self, proj: Option<&Projector>) -> usize {
-        let new_pos: Vec<Point3> = (0..self.pos.len())
+        let (new_pos, new_len): (Vec<Point3>, Vec<f64>) = (0..self.pos.len())
             .into_par_iter()
             .map(|v| self.smoothed(v, proj))
-            .collect();
+            .unzip();
         let old = std::mem::replace(&mut self.pos, new_pos);
+        let old_len = std::mem::replace(&mut self.vlen, new_len);
         let mut reverted = vec![false; old.len()];
         let mut count = 0;
         for _ in 0..8 {
@@ -633,6 +706,7 @@ impl EditMesh {
                         count += 1;
                     }
                     self.pos[vu] = old[vu];
+                    self.vlen[vu] = old_len[vu];
                 }
             }
         }
@@ -652,14 +726,15 @@ impl EditMesh {
         n1n <= self.min_n2 || (n0n > self.min_n2 && n1.dot(&n0) <= 0.0)
     }
 
-    fn smoothed(&self, v: usize, proj: Option<&Projector>) -> Point3 {
+    fn smoothed(&self, v: usize, proj: Option<&Projector>) -> (Point3, f64) {
         let p = self.pos[v];
+        let keep = (p, self.vlen[v]);
         let fs = &self.vf[v];
         if fs.is_empty() {
-            return p;
+            return keep;
         }
         match self.kind[v] {
-            VertexKind::Corner => p,
+            VertexKind::Corner => keep,
             VertexKind::Line => {
                 let mut nb = [u32::MAX; 2];
                 let mut k = 0;
@@ -672,7 +747,7 @@ impl EditMesh {
                             && self.features.contains_key(&key(vv, w))
                         {
                             if k == 2 {
-                                return p;
+                                return keep;
                             }
                             nb[k] = w;
                             k += 1;
@@ -680,21 +755,21 @@ impl EditMesh {
                     }
                 }
                 if k != 2 {
-                    return p;
+                    return keep;
                 }
                 let (x, y) = (self.pos[nb[0] as usize], self.pos[nb[1] as usize]);
                 let mid = Point3::from((x.coords + y.coords) * 0.5);
                 match (proj, self.vchain[v]) {
-                    (Some(pr), Some(c)) => pr.onto_chain(&mid, c),
+                    (Some(pr), Some(c)) => pr.onto_chain(&mid, c).unwrap_or(keep),
                     _ => {
                         // Without projection only a straight line may be resampled.
                         let d = y - x;
                         let off = (p - x)
                             - d * ((p - x).dot(&d) / d.norm_squared().max(f64::MIN_POSITIVE));
                         if off.norm_squared() <= 1e-18 * d.norm_squared() {
-                            mid
+                            (mid, keep.1)
                         } else {
-                            p
+                            keep
                         }
                     }
                 }
@@ -712,41 +787,20 @@ impl EditMesh {
                     n += nf;
                 }
                 let Some(n) = n.try_normalize(1e-300) else {
-                    return p;
+                    return keep;
                 };
                 if area <= 0.0 {
-                    return p;
+                    return keep;
                 }
                 let u = c / area - p.coords;
                 let q = p + (u - n * n.dot(&u));
                 match proj {
-                    Some(pr) => pr.onto_region(&q, self.face_region[fs[0] as usize]),
-                    None => q,
+                    Some(pr) => pr
+                        .onto_region(&q, self.face_region[fs[0] as usize])
+                        .unwrap_or(keep),
+                    None => (q, keep.1),
                 }
             }
         }
-    }
-
-    /// Project every regular vertex onto its region and every line vertex onto its chain.
-    #[expect(dead_code, reason = "work in progress: the remesh loop will call it")]
-    pub(crate) fn project_all(&mut self, proj: &Projector) {
-        let new_pos: Vec<Point3> = (0..self.pos.len())
-            .into_par_iter()
-            .map(|v| {
-                let p = self.pos[v];
-                let fs = &self.vf[v];
-                if fs.is_empty() {
-                    return p;
-                }
-                match (self.kind[v], self.vchain[v]) {
-                    (VertexKind::Regular, _) => {
-                        proj.onto_region(&p, self.face_region[fs[0] as usize])
-                    }
-                    (VertexKind::Line, Some(c)) => proj.onto_chain(&p, c),
-                    _ => p,
-                }
-            })
-            .collect();
-        self.pos = new_pos;
     }
 }

@@ -5,6 +5,7 @@ mod edit;
 mod features;
 mod options;
 mod remesh;
+mod sizing;
 
 pub use options::{IterationCounts, RemeshError, RemeshOptions, RemeshReport};
 pub use remesh::remesh;

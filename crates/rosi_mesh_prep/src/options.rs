@@ -21,6 +21,13 @@ pub struct RemeshOptions {
     pub keep_boundary: bool,
     /// Project vertices back onto the input surface after smoothing (default `true`).
     pub project: bool,
+    /// Shorten the target length where the input is curved, so that the output deviates from
+    /// the input by at most [`RemeshOptions::max_deviation`] (default `true`). The length never
+    /// drops below 1/8 of the target and changes by at most 0.3 per unit of distance.
+    pub adaptive: bool,
+    /// The largest deviation the curvature sizing aims at (m). `None` (the default) is 0.05 %
+    /// of the bounding-box diagonal.
+    pub max_deviation: Option<f64>,
     /// Refuse targets that would give more triangles than this (default 50 000 000), estimated
     /// as area / (√3/4 · L²).
     pub max_triangles: usize,
@@ -34,6 +41,8 @@ impl Default for RemeshOptions {
             feature_angle: 30f64.to_radians(),
             keep_boundary: true,
             project: true,
+            adaptive: true,
+            max_deviation: None,
             max_triangles: 50_000_000,
         }
     }
@@ -59,6 +68,21 @@ impl RemeshOptions {
     pub fn with_feature_angle(mut self, a: f64) -> Self {
         self.feature_angle = a;
         self
+    }
+
+    /// These options with curvature-adaptive sizing on or off.
+    #[must_use]
+    pub fn with_adaptive(mut self, on: bool) -> Self {
+        self.adaptive = on;
+        self
+    }
+
+    /// The deviation the adaptive sizing aims at for `mesh` (m):
+    /// [`RemeshOptions::max_deviation`] or 0.05 % of the bounding-box diagonal.
+    #[must_use]
+    pub fn max_deviation_for(&self, mesh: &TriMesh) -> f64 {
+        self.max_deviation
+            .unwrap_or_else(|| mesh.bounding_box().map_or(0.0, |b| 5e-4 * b.diagonal()))
     }
 
     /// The target edge length used for `mesh`: [`RemeshOptions::target_edge_length`] or 1 % of
@@ -88,6 +112,8 @@ pub struct IterationCounts {
 pub struct RemeshReport {
     /// The target edge length L used (m).
     pub target_edge_length_m: f64,
+    /// The shortest target length of the adaptive sizing (m; L without it).
+    pub min_target_edge_length_m: f64,
     /// Statistics of the input.
     pub before: MeshStats,
     /// Statistics of the output.
@@ -111,6 +137,12 @@ pub enum RemeshError {
     /// The mesh has no usable triangles.
     #[error("the mesh has no triangles to remesh")]
     EmptyMesh,
+    /// The maximum deviation is not a positive finite number.
+    #[error("maximum deviation must be positive and finite, got {value} m")]
+    InvalidMaxDeviation {
+        /// The value given or derived (m).
+        value: f64,
+    },
     /// The target edge length is not a positive finite number.
     #[error("target edge length must be positive and finite, got {value} m")]
     InvalidTargetLength {

@@ -9,6 +9,7 @@ use rosi_core::{CadFaceId, VertexId, Warnings};
 use crate::edit::{EditMesh, Projector};
 use crate::features::analyse;
 use crate::options::{IterationCounts, RemeshError, RemeshOptions, RemeshReport};
+use crate::sizing::vertex_lengths;
 
 const STAGE: &str = "remesh";
 
@@ -22,7 +23,7 @@ const STAGE: &str = "remesh";
 ///
 /// # Errors
 /// [`RemeshError::EmptyMesh`], [`RemeshError::InvalidTargetLength`],
-/// [`RemeshError::InvalidFeatureAngle`] or [`RemeshError::TooManyTriangles`].
+/// [`RemeshError::InvalidFeatureAngle`], [`RemeshError::InvalidMaxDeviation`] or [`RemeshError::TooManyTriangles`].
 ///
 /// # Examples
 /// ```
@@ -93,8 +94,29 @@ pub fn remesh(
         }
         m
     };
-    let area = clean.area();
-    let estimated = area / (3f64.sqrt() / 4.0 * l * l);
+    let analysis = analyse(&clean, opts.feature_angle, opts.keep_boundary);
+    let tol = if opts.adaptive {
+        let t = opts.max_deviation_for(mesh);
+        if !(t.is_finite() && t > 0.0) {
+            return Err(RemeshError::InvalidMaxDeviation { value: t });
+        }
+        Some(t)
+    } else {
+        None
+    };
+    let sizes = vertex_lengths(&clean, &analysis, l, l / 8.0, tol);
+    // Triangles of side s cover √3/4·s²; the smallest target at a face counts.
+    let estimated: f64 = clean
+        .face_ids()
+        .map(|f| {
+            let s = clean
+                .face(f)
+                .iter()
+                .map(|v| sizes[v.idx()])
+                .fold(l, f64::min);
+            clean.face_area(f) / (3f64.sqrt() / 4.0 * s * s)
+        })
+        .sum();
     if estimated.is_nan() || estimated > opts.max_triangles as f64 {
         #[expect(
             clippy::cast_possible_truncation,
@@ -109,7 +131,6 @@ pub fn remesh(
         });
     }
 
-    let analysis = analyse(&clean, opts.feature_angle, opts.keep_boundary);
     if before.non_manifold_edges > 0 || before.non_manifold_vertices > 0 {
         warnings.push(
             STAGE,
@@ -120,8 +141,9 @@ pub fn remesh(
             ),
         );
     }
-    let proj = Projector::new(mesh.positions(), &tris, &analysis);
-    let mut em = EditMesh::new(mesh.positions(), &tris, &analysis, l);
+    let l_min = sizes.iter().copied().fold(l, f64::min);
+    let proj = Projector::new(mesh.positions(), &tris, &analysis, sizes.clone());
+    let mut em = EditMesh::new(mesh.positions(), &tris, &analysis, sizes, l_min);
     let mut iterations = Vec::with_capacity(opts.iterations as usize);
     for _ in 0..opts.iterations {
         let splits = em.split_long_edges();
@@ -148,6 +170,7 @@ pub fn remesh(
         out,
         RemeshReport {
             target_edge_length_m: l,
+            min_target_edge_length_m: l_min,
             before,
             after,
             iterations,

@@ -33,7 +33,6 @@ fn shape(kind: ShapeKind, tris: usize) -> TriMesh {
 }
 
 #[test]
-#[ignore = "Hausdorff bar: curvature-adaptive sizing in progress"]
 fn bars_uv_sphere() {
     check("uv sphere", &uv_sphere(0.1, 64, 24), 0.01);
 }
@@ -59,7 +58,6 @@ fn bars_coarse_cube() {
 }
 
 #[test]
-#[ignore = "Hausdorff bar: curvature-adaptive sizing in progress"]
 fn bars_builtin_shapes() {
     for (kind, l) in [
         (ShapeKind::Cube, 0.01),

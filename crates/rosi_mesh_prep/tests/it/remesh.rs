@@ -93,7 +93,25 @@ fn uv_sphere_poles_get_regular() {
         "{}",
         rep.max_vertex_distance_m
     );
-    // Edge lengths near the target.
+    // Constant curvature: the adaptive target is the same everywhere and shorter than L, and
+    // the edge lengths are near it.
+    let t = rep.min_target_edge_length_m;
+    assert!(t < l && t > l / 8.0, "{t}");
+    assert!(
+        (rep.after.edge_length.mean - t).abs() < 0.25 * t,
+        "{:?} vs {t}",
+        rep.after.edge_length
+    );
+    // Without the adaptive sizing the edge lengths are near L.
+    let (_, rep) = remesh(
+        &sphere,
+        &RemeshOptions::default()
+            .with_target_edge_length(l)
+            .with_adaptive(false),
+        &mut Warnings::new(),
+    )
+    .unwrap();
+    assert_eq!(rep.min_target_edge_length_m, l);
     assert!(
         (rep.after.edge_length.mean - l).abs() < 0.25 * l,
         "{:?}",
@@ -255,4 +273,48 @@ fn default_length_is_one_percent_of_the_diagonal() {
     .unwrap();
     assert!((rep.target_edge_length_m - 0.01 * d).abs() < 1e-15);
     assert_eq!(rep.iterations.len(), 1);
+}
+
+mod determinism {
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
+    use rosi_core::Warnings;
+    use rosi_mesh_prep::{remesh, RemeshOptions};
+
+    use crate::gen::{cad_cylinder, wavy_sheet};
+
+    proptest! {
+        #![proptest_config(Config { cases: 6, rng_seed: RngSeed::Fixed(5), ..Config::default() })]
+
+        /// Two runs on the same input give the same mesh, bit for bit, and the same report
+        /// (apart from the wall-clock time).
+        #[test]
+        fn same_output_twice(
+            n in 8u32..40,
+            l in 0.008f64..0.03,
+            iterations in 1u32..6,
+            cylinder in any::<bool>(),
+        ) {
+            let input = if cylinder {
+                cad_cylinder(0.1, 0.12, n + 8)
+            } else {
+                wavy_sheet(0.3, 0.02, n)
+            };
+            let opts = RemeshOptions::default()
+                .with_target_edge_length(l)
+                .with_iterations(iterations);
+            let (a, mut ra) = remesh(&input, &opts, &mut Warnings::new()).unwrap();
+            let (b, mut rb) = remesh(&input, &opts, &mut Warnings::new()).unwrap();
+            let bits = |m: &rosi_core::mesh::TriMesh| -> Vec<u64> {
+                m.positions().iter().flat_map(|p| p.coords.iter().map(|c| c.to_bits())).collect()
+            };
+            prop_assert_eq!(bits(&a), bits(&b));
+            prop_assert_eq!(a.faces(), b.faces());
+            prop_assert_eq!(a.cad_faces(), b.cad_faces());
+            prop_assert_eq!(a.feature_edges(), b.feature_edges());
+            ra.seconds = 0.0;
+            rb.seconds = 0.0;
+            prop_assert_eq!(ra, rb);
+        }
+    }
 }
