@@ -16,6 +16,7 @@ mod kin;
 mod mesh;
 mod plan;
 mod progress;
+mod remesh;
 
 /// RoSi3D: automatic spray-painting and drying programs for two cooperating ABB robots.
 #[derive(Debug, Parser)]
@@ -43,6 +44,8 @@ enum Command {
     Ik(kin::IkArgs),
     /// Import a STEP or IGES file and write its triangulation (PLY, STL or OBJ).
     Import(import::ImportArgs),
+    /// Feature-preserving isotropic remeshing of a mesh or CAD file.
+    Remesh(remesh::RemeshArgs),
 }
 
 fn main() -> ExitCode {
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
         Command::Fk(a) => kin::run_fk(a),
         Command::Ik(a) => kin::run_ik(a),
         Command::Import(a) => import::run_import(a),
+        Command::Remesh(a) => remesh::run_remesh(a),
     };
     match result {
         Ok(code) => code,

@@ -4,4 +4,5 @@
 mod import;
 mod kin;
 mod plan;
+mod remesh;
 mod util;
