@@ -43,6 +43,7 @@
 
 pub mod coverage;
 pub mod grid;
+pub mod order;
 pub mod raster;
 pub mod slice;
 pub mod transition;
