@@ -14,6 +14,7 @@ use clap::{Parser, Subcommand};
 mod import;
 mod kin;
 mod mesh;
+mod paths;
 mod plan;
 mod progress;
 mod remesh;
@@ -44,6 +45,8 @@ enum Command {
     Ik(kin::IkArgs),
     /// Import a STEP or IGES file and write its triangulation (PLY, STL or OBJ).
     Import(import::ImportArgs),
+    /// Plan up to the coverage paths (segment, cover, order) and write paths.json.
+    Paths(paths::PathsArgs),
     /// Feature-preserving isotropic remeshing of a mesh or CAD file.
     Remesh(remesh::RemeshArgs),
 }
@@ -66,6 +69,7 @@ fn main() -> ExitCode {
         Command::Fk(a) => kin::run_fk(a),
         Command::Ik(a) => kin::run_ik(a),
         Command::Import(a) => import::run_import(a),
+        Command::Paths(a) => paths::run_paths(a),
         Command::Remesh(a) => remesh::run_remesh(a),
     };
     match result {

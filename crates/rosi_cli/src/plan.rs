@@ -127,6 +127,25 @@ fn run(
         prepared.size_mm[2],
         prepared.area_mm2 / 100.0
     );
+    if let Some(sg) = &rep.segmentation {
+        println!(
+            "segmentation: {} patches, {:.0} cm² painted, {} faces not painted",
+            sg.patches, sg.painted_area_cm2, sg.excluded_faces
+        );
+    }
+    for p in &rep.paths {
+        println!(
+            "path {}: {} patches, {} strokes, {} points, on part {:.2} m, transitions {:.2} m = {:.1} % of {:.2} m",
+            p.task,
+            p.patches,
+            p.strokes,
+            p.points,
+            p.on_part_length_mm / 1e3,
+            p.transition_length_mm / 1e3,
+            p.transition_share_percent,
+            p.total_length_mm / 1e3
+        );
+    }
     let missing: Vec<&str> = rep
         .stages
         .iter()

@@ -417,10 +417,44 @@ pub fn plan(
         Ok((r, StageStatus::Done))
     })?;
 
+    let (segmentation, rasters) = {
+        let (up, table) = table_frame(project);
+        let seg = timer.run(Stage::Segment, || {
+            let s = rosi_segment::segment(&world, &segment_options(project), &mut warnings);
+            Ok((s, StageStatus::Done))
+        })?;
+        let cover_opts = rosi_cover::CoverOptions {
+            up,
+            floor: Some(table),
+            ..Default::default()
+        };
+        let tools: Vec<rosi_cover::ToolParams> = project
+            .tasks
+            .iter()
+            .filter(|t| t.enabled)
+            .map(rosi_cover::ToolParams::from_task)
+            .collect();
+        let rasters = timer.run(Stage::Cover, || {
+            let r: Vec<_> = tools
+                .iter()
+                .map(|t| rosi_cover::rasters(&world, &seg, t, &cover_opts))
+                .collect();
+            Ok((r, StageStatus::Done))
+        })?;
+        (seg, (rasters, tools, cover_opts))
+    };
+    // The coverage path of every enabled task, for the motion stage.
+    let paths: Vec<rosi_core::path::TaskPath> = timer.run(Stage::Order, || {
+        let (r, tools, o) = &rasters;
+        let p = r
+            .iter()
+            .zip(tools)
+            .map(|(r, t)| rosi_cover::route(&world, r, t, o, &mut warnings))
+            .collect();
+        Ok((p, StageStatus::Done))
+    })?;
+
     for stage in [
-        Stage::Segment,
-        Stage::Cover,
-        Stage::Order,
         Stage::Motion,
         Stage::Cooperate,
         Stage::Simulate,
@@ -439,6 +473,11 @@ pub fn plan(
         repair_report,
     );
     rep.reach = reach.iter().map(report::ReachFigures::from_reach).collect();
+    rep.segmentation = Some(report::SegmentFigures::from_segmentation(
+        &segmentation,
+        &world,
+    ));
+    rep.paths = paths.iter().map(report::PathFigures::from_path).collect();
     rep.stages.clone_from(&timer.stages);
     rep.warnings = warnings.items().to_vec();
     timer.progress.stage_started(Stage::Write);
@@ -490,6 +529,29 @@ fn write_outputs(
     rosi_io::mesh::write_atomic(&p, |w| w.write_all(html.as_bytes())).map_err(io_err(&p))?;
     files.push(p);
     Ok(files)
+}
+
+/// The table normal and the height of the table top along it (world frame).
+#[must_use]
+pub fn table_frame(project: &Project) -> (rosi_core::math::Vector3, f64) {
+    let up = project.holder.pose.rotation * rosi_core::math::Vector3::z();
+    (up, project.holder.pose.translation.vector.dot(&up))
+}
+
+/// Segmentation options for `project` on the world-frame mesh: up is the table normal, faces
+/// resting on the table top are not painted, the angle tolerance is the first enabled task's.
+#[must_use]
+pub fn segment_options(project: &Project) -> rosi_segment::SegmentOptions {
+    let (up, table) = table_frame(project);
+    let mut o = rosi_segment::SegmentOptions {
+        up,
+        table_height: Some(table),
+        ..Default::default()
+    };
+    if let Some(t) = project.tasks.iter().find(|t| t.enabled) {
+        o.angle_tolerance = t.angle_tolerance;
+    }
+    o
 }
 
 /// The centre of the work object's mesh in the world, for views.

@@ -283,6 +283,79 @@ impl ReachFigures {
     }
 }
 
+/// The segmentation, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SegmentFigures {
+    /// Patches.
+    pub patches: usize,
+    /// Painted area (cm²).
+    pub painted_area_cm2: f64,
+    /// Faces not painted (resting on or facing the holder, outside a CAD selection).
+    pub excluded_faces: usize,
+    /// Area of the faces not painted (cm²).
+    pub excluded_area_cm2: f64,
+}
+
+impl SegmentFigures {
+    /// The report form of `s` (made on `mesh`).
+    #[must_use]
+    pub fn from_segmentation(s: &rosi_segment::Segmentation, mesh: &TriMesh) -> Self {
+        let excluded: f64 = s.excluded.iter().map(|&f| mesh.face_area(f)).sum();
+        Self {
+            patches: s.patches.len(),
+            painted_area_cm2: round(s.painted_area() * 1e4, 3),
+            excluded_faces: s.excluded.len(),
+            excluded_area_cm2: round(excluded * 1e4, 3),
+        }
+    }
+}
+
+/// The coverage path of one task, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PathFigures {
+    /// The task.
+    pub task: String,
+    /// Patches with strokes.
+    pub patches: usize,
+    /// Strokes.
+    pub strokes: usize,
+    /// Path points.
+    pub points: usize,
+    /// TCP length of the strokes over the part (mm).
+    pub on_part_length_mm: f64,
+    /// TCP length of the strokes, overspray included (mm).
+    pub stroke_length_mm: f64,
+    /// TCP length of the zig-zag links (mm).
+    pub link_length_mm: f64,
+    /// TCP length of the transitions between patches (mm).
+    pub transition_length_mm: f64,
+    /// Total TCP length (mm).
+    pub total_length_mm: f64,
+    /// Transitions' share of the total length (%).
+    pub transition_share_percent: f64,
+}
+
+impl PathFigures {
+    /// The report form of the figures of `p`.
+    #[must_use]
+    pub fn from_path(p: &rosi_core::path::TaskPath) -> Self {
+        let f = rosi_cover::PathFigures::of(p);
+        let mm = |v: f64| round(v * 1e3, 3);
+        Self {
+            task: f.task,
+            patches: f.patches,
+            strokes: f.strokes,
+            points: f.points,
+            on_part_length_mm: mm(f.on_part_length),
+            stroke_length_mm: mm(f.stroke_length),
+            link_length_mm: mm(f.link_length),
+            transition_length_mm: mm(f.transition_length),
+            total_length_mm: mm(f.total_length),
+            transition_share_percent: round(100.0 * f.transition_share, 3),
+        }
+    }
+}
+
 /// One stage of the run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StageRecord {
@@ -343,6 +416,12 @@ pub struct Report {
     /// Kinematic reach of the paintable surface per robot (stand-off, tool axis along the
     /// inverted normal, any rotation about it; joint limits, no collisions).
     pub reach: Vec<ReachFigures>,
+    /// The segmentation (absent when the stage did not run).
+    #[serde(default)]
+    pub segmentation: Option<SegmentFigures>,
+    /// Coverage-path figures per enabled task (the original's table 8.4).
+    #[serde(default)]
+    pub paths: Vec<PathFigures>,
     /// Every stage, in order, with its status and time.
     pub stages: Vec<StageRecord>,
     /// Stages that are not implemented in this build (nothing was produced for them).
@@ -421,6 +500,8 @@ impl Report {
                     .and_then(|r| serde_json::to_value(r).ok()),
             },
             reach: Vec::new(),
+            segmentation: None,
+            paths: Vec::new(),
             stages: Vec::new(),
             missing_stages: Vec::new(),
             warnings: Vec::new(),
@@ -525,6 +606,23 @@ pub fn html(rep: &Report, world: &TriMesh, project: Option<&Project>) -> String 
         ));
     }
     h.push_str("</table>\n");
+    if let Some(sg) = &rep.segmentation {
+        h.push_str(&format!(
+            "<h2>Coverage paths</h2>\n<p>{} patches, {:.0} cm² painted; {} faces ({:.0} cm²) not painted (on or facing the holder).</p>\n",
+            sg.patches, sg.painted_area_cm2, sg.excluded_faces, sg.excluded_area_cm2
+        ));
+    }
+    if !rep.paths.is_empty() {
+        h.push_str("<table><tr><th>task</th><th>patches</th><th>strokes</th><th>points</th><th>on part</th><th>strokes (with overspray)</th><th>links</th><th>transitions</th><th>transition share</th></tr>\n");
+        for p in &rep.paths {
+            h.push_str(&format!(
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0} mm</td><td>{:.0} mm</td><td>{:.0} mm</td><td>{:.0} mm</td><td>{:.1} %</td></tr>\n",
+                esc(&p.task), p.patches, p.strokes, p.points, p.on_part_length_mm, p.stroke_length_mm,
+                p.link_length_mm, p.transition_length_mm, p.transition_share_percent
+            ));
+        }
+        h.push_str("</table>\n");
+    }
     h.push_str(&format!(
         "<p>Work object <code>{}</code>: user frame at {} mm, quaternion {}.</p>\n",
         esc(&rep.work_object.name),

@@ -3,6 +3,7 @@
 
 mod import;
 mod kin;
+mod paths;
 mod plan;
 mod remesh;
 mod util;

@@ -33,9 +33,20 @@ fn demo_writes_the_output_folder_and_reports_missing_stages() {
         .map(|v| v.as_str().unwrap())
         .collect();
     assert!(
-        missing.contains(&"segment") && missing.contains(&"export"),
+        !missing.contains(&"segment") && missing.contains(&"export"),
         "{missing:?}"
     );
+    // Coverage paths for both tasks (issue 6).
+    let paths = rep["paths"].as_array().unwrap();
+    assert_eq!(paths.len(), 2);
+    for p in paths {
+        assert!(p["strokes"].as_u64().unwrap() > 10, "{p}");
+        assert!(
+            p["transition_share_percent"].as_f64().unwrap() <= 10.0,
+            "{p}"
+        );
+    }
+    assert!(r.stdout.contains("path T_ROB1:"), "{}", r.stdout);
     assert!(!missing.contains(&"load"));
     // No RAPID is invented.
     assert!(!t.join("d/T_ROB1").exists());

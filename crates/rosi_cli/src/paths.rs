@@ -1,0 +1,131 @@
+//! `rosi3d paths`: plan up to the coverage paths (load, repair, place, segment, cover, order)
+//! and write them with their figures.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context};
+use rosi_cell::{Project, WorkpieceSource};
+use rosi_core::mesh::repair::{self, RepairOptions};
+use rosi_core::units::LengthUnit;
+use rosi_core::Warnings;
+use rosi_job::PlanOptions;
+
+/// Arguments of `rosi3d paths`.
+#[derive(Debug, clap::Args)]
+pub struct PathsArgs {
+    /// The workpiece: STEP, IGES, STL, OBJ or PLY (overrides the project's workpiece).
+    #[arg(long)]
+    pub workpiece: Option<PathBuf>,
+    /// The project file (default: the built-in default cell and process parameters).
+    #[arg(long)]
+    pub project: Option<PathBuf>,
+    /// Length unit of a mesh workpiece file (CAD files carry their own).
+    #[arg(long, default_value = "mm")]
+    pub units: LengthUnit,
+    /// Output folder: `paths.json` (world frame, metres) is written there.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run_paths(args: &PathsArgs) -> anyhow::Result<ExitCode> {
+    let mut project = match &args.project {
+        Some(p) => rosi_io::project::load(p)?,
+        None => Project::default(),
+    };
+    if let Some(w) = &args.workpiece {
+        if !w.exists() {
+            bail!("{}: no such workpiece file", w.display());
+        }
+        project.workpiece.source = WorkpieceSource::File {
+            path: w.clone(),
+            units: args.units,
+        };
+    } else if args.project.is_none() {
+        bail!("give --workpiece FILE or --project FILE");
+    }
+    project.validate().context("project")?;
+    let mut warnings = Warnings::new();
+    let loaded = rosi_job::load_workpiece(
+        &project.workpiece.source,
+        &PlanOptions::default(),
+        &mut warnings,
+    )?;
+    let mut mesh = loaded.mesh;
+    if project.prepare.repair {
+        repair::repair(&mut mesh, &RepairOptions::default(), &mut warnings);
+    }
+    if mesh.is_empty() {
+        bail!("{}: no usable triangles", loaded.description);
+    }
+    let wobj = rosi_job::place_workpiece(&mesh, &project);
+    let mut world = mesh;
+    world.transform(|p| wobj * p, |n| wobj.rotation * n);
+    let seg = rosi_segment::segment(
+        &world,
+        &rosi_job::pipeline::segment_options(&project),
+        &mut warnings,
+    );
+    let (up, table) = rosi_job::pipeline::table_frame(&project);
+    let opts = rosi_cover::CoverOptions {
+        up,
+        floor: Some(table),
+        ..Default::default()
+    };
+    let paths: Vec<rosi_core::path::TaskPath> = project
+        .tasks
+        .iter()
+        .filter(|t| t.enabled)
+        .map(|t| {
+            rosi_cover::cover(
+                &world,
+                &seg,
+                &rosi_cover::ToolParams::from_task(t),
+                &opts,
+                &mut warnings,
+            )
+        })
+        .collect();
+    for w in warnings.items() {
+        eprintln!("warning: [{}] {}", w.stage, w.message);
+    }
+    println!(
+        "segmentation: {} patches, {:.0} cm² painted, {} faces not painted",
+        seg.patches.len(),
+        seg.painted_area() * 1e4,
+        seg.excluded.len()
+    );
+    let figures: Vec<rosi_cover::PathFigures> =
+        paths.iter().map(rosi_cover::PathFigures::of).collect();
+    for f in &figures {
+        println!(
+            "path {}: {} patches, {} strokes, {} points, on part {:.2} m, transitions {:.2} m = {:.1} % of {:.2} m",
+            f.task,
+            f.patches,
+            f.strokes,
+            f.points,
+            f.on_part_length,
+            f.transition_length,
+            100.0 * f.transition_share,
+            f.total_length
+        );
+    }
+    let doc = serde_json::json!({
+        "schema": 1,
+        "units": "m",
+        "frame": "world",
+        "workpiece": loaded.description,
+        "figures": figures,
+        "paths": paths,
+    });
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
+    let file = args.out.join("paths.json");
+    let mut text = serde_json::to_string_pretty(&doc)?;
+    text.push('\n');
+    rosi_io::mesh::write_atomic(&file, |w| w.write_all(text.as_bytes()))
+        .with_context(|| format!("{}: cannot write", file.display()))?;
+    println!("results in {}:", args.out.display());
+    println!("  {}", file.display());
+    Ok(ExitCode::SUCCESS)
+}
