@@ -12,6 +12,7 @@ use serde::Deserialize;
 
 use crate::cell::{cell_view, pose_view};
 use crate::folder::{content_type, list_files, resolve_file, FileEntry, Resolve, MAX_FILES};
+use crate::motion::{motion_view, parse_motion, MotionOptions};
 use crate::AppState;
 
 /// Largest accepted joint angle magnitude (degrees) in a pose request.
@@ -21,6 +22,13 @@ const MAX_JOINT_DEG: f64 = 100_000.0;
 pub(crate) fn error_response(status: StatusCode, message: impl Into<String>) -> Response {
     let body = serde_json::json!({ "error": message.into() });
     let mut r = (status, Json(body)).into_response();
+    r.headers_mut()
+        .insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+    r
+}
+
+/// Mark an answer as not cacheable (the folder changes when the project is planned again).
+pub(crate) fn no_store(mut r: Response) -> Response {
     r.headers_mut()
         .insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
     r
@@ -93,7 +101,7 @@ pub(crate) async fn files(State(s): State<AppState>) -> Response {
     r
 }
 
-async fn load_project(root: &Path) -> Result<Project, Response> {
+pub(crate) async fn load_project(root: &Path) -> Result<Project, Response> {
     let path = root.join("project.toml");
     let text = tokio::fs::read_to_string(&path).await.map_err(|e| {
         error_response(
@@ -182,6 +190,59 @@ pub(crate) async fn pose(
     r.headers_mut()
         .insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
     r
+}
+
+/// `GET /api/robot/{task}/motion`: `TASK/motion.json` with link frames per sample (404 when
+/// the folder has no motion for the task yet).
+pub(crate) async fn motion(State(s): State<AppState>, UrlPath(task): UrlPath<String>) -> Response {
+    let project = match load_project(&s.root).await {
+        Ok(p) => p,
+        Err(r) => return r,
+    };
+    let Some(setup) = project.robot(&task).cloned() else {
+        return error_response(
+            StatusCode::NOT_FOUND,
+            format!("no robot runs task '{task}'"),
+        );
+    };
+    let rel = format!("{task}/motion.json");
+    let full = match resolve_file(&s.root, &rel) {
+        Ok(f) => f,
+        Err(Resolve::Refused(why)) => return error_response(StatusCode::BAD_REQUEST, why),
+        Err(Resolve::NotFound) => {
+            return error_response(
+                StatusCode::NOT_FOUND,
+                format!("no planned motion for {task} in this folder ({rel} is missing)"),
+            )
+        }
+        Err(Resolve::Outside) => {
+            return error_response(StatusCode::FORBIDDEN, format!("refused: {rel}"))
+        }
+    };
+    let bytes = match tokio::fs::read(&full).await {
+        Ok(b) => b,
+        Err(e) => {
+            return error_response(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                format!("cannot read {rel}: {e}"),
+            )
+        }
+    };
+    let answer = tokio::task::spawn_blocking(move || {
+        let doc: serde_json::Value =
+            serde_json::from_slice(&bytes).map_err(|e| format!("{rel}: not JSON: {e}"))?;
+        let ins = parse_motion(&doc).map_err(|e| format!("{rel}: {e}"))?;
+        Ok::<_, String>(motion_view(&setup, &rel, ins, &MotionOptions::default()))
+    })
+    .await;
+    match answer {
+        Ok(Ok(v)) => no_store(Json(v).into_response()),
+        Ok(Err(why)) => error_response(StatusCode::UNPROCESSABLE_ENTITY, why),
+        Err(_) => error_response(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "reading the motion failed (a bug; please report)",
+        ),
+    }
 }
 
 #[cfg(test)]

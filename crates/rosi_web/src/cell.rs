@@ -18,7 +18,7 @@ fn mm(p: &Point3) -> [f64; 3] {
     ]
 }
 
-fn link_name(link: LinkId) -> String {
+pub(crate) fn link_name(link: LinkId) -> String {
     match link {
         LinkId::Base => "base".to_owned(),
         LinkId::Link(n) => format!("link{n}"),

@@ -5,13 +5,17 @@ mod cell;
 mod folder;
 mod frontend;
 mod guard;
+mod job;
+mod motion;
+mod settings;
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use axum::routing::get;
+use axum::routing::{get, post, put};
 use axum::Router;
+use rosi_job::PlanOptions;
 use thiserror::Error;
 
 pub use cell::{
@@ -20,6 +24,11 @@ pub use cell::{
 };
 pub use folder::{check_output_folder, safe_relative_path};
 pub use frontend::{Frontend, FALLBACK_HTML, FRONTEND_EMBEDDED};
+pub use job::{JobEvent, JobState};
+pub use motion::{
+    motion_view, parse_motion, InstructionView, MotionOptions, MotionView, SampleView,
+};
+pub use settings::{ProjectView, TaskChange, TaskView, MAX_BODY_BYTES};
 
 /// The port `rosi3d serve` listens on unless told otherwise.
 pub const DEFAULT_PORT: u16 = 8787;
@@ -37,6 +46,13 @@ pub struct ServeOptions {
     pub port: u16,
     /// Where the front end's files come from. Default: [`Frontend::Embedded`].
     pub frontend: Frontend,
+    /// Refuse every change: no planning from the page, no saving of `project.toml`. Default
+    /// `false` (the page may plan the folder's project into the folder and save its settings;
+    /// nothing is ever written outside the folder).
+    pub read_only: bool,
+    /// Options of planning jobs started from the page (CAD worker, time limits). Default:
+    /// [`PlanOptions::default`].
+    pub plan: PlanOptions,
 }
 
 impl Default for ServeOptions {
@@ -46,6 +62,8 @@ impl Default for ServeOptions {
             host: IpAddr::V4(Ipv4Addr::LOCALHOST),
             port: DEFAULT_PORT,
             frontend: Frontend::Embedded,
+            read_only: false,
+            plan: PlanOptions::default(),
         }
     }
 }
@@ -99,6 +117,12 @@ pub(crate) struct Inner {
     pub(crate) allowed_hosts: Vec<String>,
     /// Where the front end comes from.
     pub(crate) frontend: Frontend,
+    /// See [`ServeOptions::read_only`].
+    pub(crate) read_only: bool,
+    /// See [`ServeOptions::plan`].
+    pub(crate) plan: PlanOptions,
+    /// The planning job of this folder.
+    pub(crate) jobs: Arc<job::Jobs>,
 }
 
 impl std::ops::Deref for AppState {
@@ -154,6 +178,9 @@ pub fn router(opts: &ServeOptions) -> Result<Router, WebError> {
         root,
         allowed_hosts: allowed_hosts(opts.host, opts.port),
         frontend: opts.frontend.clone(),
+        read_only: opts.read_only,
+        plan: opts.plan.clone(),
+        jobs: Arc::default(),
     }));
     Ok(Router::new()
         .route("/api/report", get(api::report))
@@ -162,6 +189,12 @@ pub fn router(opts: &ServeOptions) -> Result<Router, WebError> {
         .route("/api/file/{*path}", get(api::file))
         .route("/api/cell", get(api::cell))
         .route("/api/robot/{task}/pose", get(api::pose))
+        .route("/api/robot/{task}/motion", get(api::motion))
+        .route("/api/project", get(settings::get_project))
+        .route("/api/project/task/{task}", put(settings::put_task))
+        .route("/api/plan", post(job::post_plan))
+        .route("/api/job", get(job::get_job))
+        .route("/api/events", get(job::events))
         .fallback(frontend::asset)
         .layer(axum::middleware::from_fn_with_state(
             state.clone(),

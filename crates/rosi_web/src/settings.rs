@@ -1,0 +1,254 @@
+//! The project's per-task settings for the page: `GET /api/project` reads `project.toml`,
+//! `PUT /api/project/task/{task}` changes one task's settings and saves the file atomically
+//! (the only file the server writes besides the planning job's outputs). Millimetres, degrees.
+
+use axum::body::{to_bytes, Body};
+use axum::extract::{Path as UrlPath, State};
+use axum::http::{header, HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use rosi_cell::{Process, Project, TaskSettings, TransitionStrategy};
+use rosi_job::report::round;
+use serde::{Deserialize, Serialize};
+
+use crate::api::{error_response, load_project, no_store};
+use crate::AppState;
+
+/// Largest accepted request body (bytes) of the settings and other JSON requests.
+pub const MAX_BODY_BYTES: usize = 64 * 1024;
+
+/// One task's settings in UI units.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TaskView {
+    /// RAPID task.
+    pub task: String,
+    /// Whether the task runs.
+    pub enabled: bool,
+    /// `spray` or `dry`.
+    pub process: Process,
+    /// Tool radius (mm).
+    pub tool_radius_mm: f64,
+    /// Overlap of neighbouring strokes (mm).
+    pub overlap_mm: f64,
+    /// Stand-off (mm).
+    pub standoff_mm: f64,
+    /// Segmentation angle tolerance (degrees).
+    pub angle_tolerance_deg: f64,
+    /// Linear deviation of the point reduction (mm).
+    pub linear_deviation_mm: f64,
+    /// Arc deviation of the point reduction (mm).
+    pub arc_deviation_mm: f64,
+    /// Whether MoveC may be used.
+    pub use_arcs: bool,
+    /// TCP speed (mm/s).
+    pub speed_mm_s: f64,
+    /// Transition strategy.
+    pub transition: TransitionStrategy,
+}
+
+impl TaskView {
+    fn from_settings(t: &TaskSettings) -> Self {
+        Self {
+            task: t.task.clone(),
+            enabled: t.enabled,
+            process: t.process,
+            tool_radius_mm: round(t.tool_radius * 1e3, 6),
+            overlap_mm: round(t.overlap * 1e3, 6),
+            standoff_mm: round(t.standoff * 1e3, 6),
+            angle_tolerance_deg: round(t.angle_tolerance.to_degrees(), 6),
+            linear_deviation_mm: round(t.linear_deviation * 1e3, 6),
+            arc_deviation_mm: round(t.arc_deviation * 1e3, 6),
+            use_arcs: t.use_arcs,
+            speed_mm_s: round(t.speed * 1e3, 6),
+            transition: t.transition,
+        }
+    }
+}
+
+/// A change of one task's settings; absent fields stay as they are.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskChange {
+    /// See [`TaskView`].
+    pub enabled: Option<bool>,
+    /// See [`TaskView`].
+    pub tool_radius_mm: Option<f64>,
+    /// See [`TaskView`].
+    pub overlap_mm: Option<f64>,
+    /// See [`TaskView`].
+    pub standoff_mm: Option<f64>,
+    /// See [`TaskView`].
+    pub angle_tolerance_deg: Option<f64>,
+    /// See [`TaskView`].
+    pub linear_deviation_mm: Option<f64>,
+    /// See [`TaskView`].
+    pub arc_deviation_mm: Option<f64>,
+    /// See [`TaskView`].
+    pub use_arcs: Option<bool>,
+    /// See [`TaskView`].
+    pub speed_mm_s: Option<f64>,
+    /// See [`TaskView`].
+    pub transition: Option<TransitionStrategy>,
+}
+
+impl TaskChange {
+    /// Apply to `t` (numbers must be finite; the project's own validation checks ranges).
+    ///
+    /// # Errors
+    /// The field that is not a finite number.
+    pub fn apply(&self, t: &mut TaskSettings) -> Result<(), String> {
+        fn set(dst: &mut f64, v: Option<f64>, scale: f64, name: &str) -> Result<(), String> {
+            if let Some(v) = v {
+                if !v.is_finite() {
+                    return Err(format!("{name}: must be a finite number"));
+                }
+                *dst = v * scale;
+            }
+            Ok(())
+        }
+        set(
+            &mut t.tool_radius,
+            self.tool_radius_mm,
+            1e-3,
+            "tool_radius_mm",
+        )?;
+        set(&mut t.overlap, self.overlap_mm, 1e-3, "overlap_mm")?;
+        set(&mut t.standoff, self.standoff_mm, 1e-3, "standoff_mm")?;
+        set(
+            &mut t.angle_tolerance,
+            self.angle_tolerance_deg,
+            1f64.to_radians(),
+            "angle_tolerance_deg",
+        )?;
+        set(
+            &mut t.linear_deviation,
+            self.linear_deviation_mm,
+            1e-3,
+            "linear_deviation_mm",
+        )?;
+        set(
+            &mut t.arc_deviation,
+            self.arc_deviation_mm,
+            1e-3,
+            "arc_deviation_mm",
+        )?;
+        set(&mut t.speed, self.speed_mm_s, 1e-3, "speed_mm_s")?;
+        if let Some(v) = self.enabled {
+            t.enabled = v;
+        }
+        if let Some(v) = self.use_arcs {
+            t.use_arcs = v;
+        }
+        if let Some(v) = self.transition {
+            t.transition = v;
+        }
+        Ok(())
+    }
+}
+
+/// `GET /api/project` (and the answer of a change).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProjectView {
+    /// The project name.
+    pub name: String,
+    /// Per-task settings in project order.
+    pub tasks: Vec<TaskView>,
+    /// Whether the server may change the project and plan (not `--read-only`).
+    pub editable: bool,
+}
+
+fn project_view(p: &Project, editable: bool) -> ProjectView {
+    ProjectView {
+        name: p.name.clone(),
+        tasks: p.tasks.iter().map(TaskView::from_settings).collect(),
+        editable,
+    }
+}
+
+/// `GET /api/project`.
+pub(crate) async fn get_project(State(s): State<AppState>) -> Response {
+    match load_project(&s.root).await {
+        Ok(p) => no_store(Json(project_view(&p, !s.read_only)).into_response()),
+        Err(r) => r,
+    }
+}
+
+/// `PUT /api/project/task/{task}` with a JSON [`TaskChange`]: validate, save atomically,
+/// answer the new [`ProjectView`].
+pub(crate) async fn put_task(
+    State(s): State<AppState>,
+    UrlPath(task): UrlPath<String>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    if s.read_only {
+        return error_response(
+            StatusCode::FORBIDDEN,
+            "the server runs read-only (--read-only): the project cannot be changed",
+        );
+    }
+    let is_json = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.trim_start().starts_with("application/json"));
+    if !is_json {
+        return error_response(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "expected a JSON body (Content-Type: application/json)",
+        );
+    }
+    let Ok(bytes) = to_bytes(body, MAX_BODY_BYTES).await else {
+        return error_response(
+            StatusCode::PAYLOAD_TOO_LARGE,
+            format!("request body too large: at most {MAX_BODY_BYTES} bytes are accepted"),
+        );
+    };
+    let change: TaskChange = match serde_json::from_slice(&bytes) {
+        Ok(c) => c,
+        Err(e) => {
+            return error_response(StatusCode::BAD_REQUEST, format!("settings for {task}: {e}"))
+        }
+    };
+    if s.jobs.running() {
+        return error_response(
+            StatusCode::CONFLICT,
+            "a planning job is running; change the settings when it has finished",
+        );
+    }
+    let mut project = match load_project(&s.root).await {
+        Ok(p) => p,
+        Err(r) => return r,
+    };
+    let Some(t) = project.tasks.iter_mut().find(|t| t.task == task) else {
+        return error_response(
+            StatusCode::NOT_FOUND,
+            format!("the project has no settings for task '{task}'"),
+        );
+    };
+    if let Err(why) = change.apply(t) {
+        return error_response(StatusCode::BAD_REQUEST, format!("{task}: {why}"));
+    }
+    if let Err(e) = project.validate() {
+        return error_response(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            format!("{task}: not saved, the settings are invalid: {e}"),
+        );
+    }
+    let path = s.root.join("project.toml");
+    let saved = tokio::task::spawn_blocking({
+        let project = project.clone();
+        move || rosi_io::project::save(&path, &project)
+    })
+    .await;
+    match saved {
+        Ok(Ok(())) => no_store(Json(project_view(&project, true)).into_response()),
+        Ok(Err(e)) => error_response(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            format!("cannot save project.toml: {e}"),
+        ),
+        Err(_) => error_response(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "cannot save project.toml: the saving task failed",
+        ),
+    }
+}
