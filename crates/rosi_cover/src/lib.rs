@@ -5,7 +5,7 @@
 //! (from a task's process parameters), [`CoverOptions`]; [`PathFigures`] (the original's table
 //! 8.4: strokes, points, on-part and transition lengths); [`coverage`] (every painted point
 //! within the tool radius of a stroke?); [`slice`] (plane/mesh intersection);
-//! [`TransitionPlanner`].
+//! [`TransitionPlanner`]; [`order`] (the patch-ordering TSP).
 //!
 //! Method (the original's chapter 5.2, with its weak spots fixed):
 //! 1. Per patch, cutting planes perpendicular to the longer side `u` of the patch's oriented
@@ -20,8 +20,8 @@
 //!    neighbour's starting there add up to an unbroken stroke, so no trim is needed) and at
 //!    concave edges.
 //! 4. Zig-zag links between consecutive strokes; long links go through the transition planner.
-//! 5. Patch order over four traversals per patch (sweep direction × start side), greedy
-//!    nearest neighbour until the ordering TSP (`order`) is wired in; transitions by
+//! 5. Patch order by [`order::order`] (a TSP over patches with four traversals each: sweep
+//!    direction × start side; greedy nearest neighbour only if it fails); transitions by
 //!    [`TransitionPlanner`].
 //!
 //! # Examples
@@ -143,6 +143,8 @@ pub struct CoverOptions {
     /// Links between strokes longer than this many stroke spacings go through the transition
     /// planner. Default 2.5.
     pub max_direct_link: f64,
+    /// Patch ordering (the TSP over patches with four traversals each).
+    pub order: order::OrderOptions,
 }
 
 impl Default for CoverOptions {
@@ -157,6 +159,7 @@ impl Default for CoverOptions {
             up: Vector3::z(),
             clearance_tolerance: 0.1,
             max_direct_link: 2.5,
+            order: order::OrderOptions::default(),
         }
     }
 }
@@ -280,7 +283,27 @@ pub fn route(
         .iter()
         .map(|r| VARIANTS.iter().map(|&v| ends(r, v)).collect())
         .collect();
-    let visits = nearest_neighbour(&ends_of);
+    let items: Vec<order::OrderItem> = ends_of
+        .iter()
+        .map(|alts| {
+            order::OrderItem::new(
+                alts.iter()
+                    .map(|&(entry, exit)| order::Traversal { entry, exit })
+                    .collect(),
+            )
+        })
+        .collect();
+    let visits: Vec<(usize, usize)> = match order::order(&items, None, &opts.order) {
+        Ok(t) => t.visits.iter().map(|v| (v.item, v.alternative)).collect(),
+        Err(e) => {
+            warnings.push(
+                STAGE,
+                "order-failed",
+                format!("{}: nearest-neighbour patch order used: {e}", tool.task),
+            );
+            nearest_neighbour(&ends_of)
+        }
+    };
     let planner = TransitionPlanner::new(mesh, tool.standoff, opts.clearance_tolerance, opts.up);
     let mut unclear = 0usize;
     let mut prev_exit: Option<PathPoint> = None;
@@ -347,7 +370,7 @@ pub fn route(
     path
 }
 
-/// A visiting order over items with alternative (entry, exit) pairs: greedy nearest
+/// The fallback visiting order over items with alternative (entry, exit) pairs: greedy nearest
 /// neighbour from every start (up to 200 items; from item 0 above), the shortest travel kept
 /// (ties: the first start).
 fn nearest_neighbour(ends: &[Vec<(Point3, Point3)>]) -> Vec<(usize, usize)> {
@@ -369,7 +392,10 @@ fn nearest_neighbour(ends: &[Vec<(Point3, Point3)>]) -> Vec<(usize, usize)> {
     best.map(|(_, t)| t).unwrap_or_default()
 }
 
-fn greedy_from(ends: &[Vec<(Point3, Point3)>], start: (usize, usize)) -> (f64, Vec<(usize, usize)>) {
+fn greedy_from(
+    ends: &[Vec<(Point3, Point3)>],
+    start: (usize, usize),
+) -> (f64, Vec<(usize, usize)>) {
     let mut done = vec![false; ends.len()];
     let mut out = Vec::with_capacity(ends.len());
     done[start.0] = true;
