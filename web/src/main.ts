@@ -1,0 +1,575 @@
+// RoSi3D web app: the cell and whatever the output folder holds, the simulation, settings,
+// planning with live progress. Everything comes from the local server (crates/rosi_web).
+import * as THREE from 'three';
+import './style.css';
+import {
+  getBytes, getJson, sendJson,
+  type CellView, type FileEntry, type JobEvent, type JobState, type MotionView, type PoseView,
+  type ProjectView, type TaskView,
+} from './api';
+import { CellScene, heat, polyline, poseMatrix, type DisplayMode } from './scene';
+import { extractFaceValues, extractPaths } from './extract';
+
+const $ = <T extends HTMLElement = HTMLElement>(id: string) => document.getElementById(id) as T;
+const scene = new CellScene($<HTMLCanvasElement>('canvas'));
+const TASK_COLOUR: Record<string, number> = { T_ROB1: 0xd05000, T_ROB2: 0x1050c0 };
+
+interface State {
+  cell: CellView | null;
+  report: any;
+  files: FileEntry[];
+  motion: Map<string, MotionView>;
+  project: ProjectView | null;
+  time: number;
+  t0: number;
+  t1: number;
+  playing: boolean;
+  speed: number;
+}
+const state: State = {
+  cell: null, report: null, files: [], motion: new Map(), project: null,
+  time: 0, t0: 0, t1: 0, playing: false, speed: 1,
+};
+// For tests and the curious: window.rosi.
+(window as any).rosi = { scene, state };
+
+function status(text: string): void {
+  $('status').textContent = text;
+}
+
+function el(tag: string, attrs: Record<string, string> = {}, text?: string): HTMLElement {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (text !== undefined) e.textContent = text;
+  return e;
+}
+
+const fmt = (v: number, d = 1) => (Number.isFinite(v) ? v.toFixed(d) : '–');
+
+// ---------------------------------------------------------------- loading
+
+async function loadAll(): Promise<void> {
+  status('loading…');
+  const [cell, report, files, project] = await Promise.all([
+    getJson<CellView>('/api/cell'),
+    getJson<any>('/api/report'),
+    getJson<{ files: FileEntry[] }>('/api/files'),
+    getJson<ProjectView>('/api/project'),
+  ]);
+  state.cell = cell;
+  state.report = report;
+  state.files = files?.files ?? [];
+  state.project = project;
+  $('project-name').textContent = cell?.project ?? report?.project ?? '';
+  if (cell) scene.setCell(cell);
+  const stl = await getBytes('/api/workpiece.stl');
+  if (stl) await scene.setWorkpiece(stl);
+  await loadFolderLayers();
+  await loadMotion();
+  buildTree();
+  buildLayers();
+  buildJog();
+  buildSettings();
+  buildFiles();
+  buildFigures();
+  scene.fitView();
+  const tris = scene.triangles;
+  status(`${tris} triangles · ${state.cell?.robots.length ?? 0} robots · ${state.motion.size ? 'motion planned' : 'no motion yet'}`);
+  document.body.dataset.ready = 'true';
+}
+
+/** Patches, paths and coating from report.json and the folder's JSON files, when present. */
+async function loadFolderLayers(): Promise<void> {
+  const tris = scene.triangles;
+  const docs: { name: string; doc: any }[] = [];
+  if (state.report) docs.push({ name: 'report.json', doc: state.report });
+  for (const f of state.files) {
+    if (!f.path.endsWith('.json') || f.path === 'report.json' || f.path.endsWith('motion.json')) continue;
+    if (f.bytes > 200e6) continue;
+    try {
+      const d = await getJson<any>(`/api/file/${f.path}`);
+      if (d) docs.push({ name: f.path, doc: d });
+    } catch {
+      /* not JSON: ignore */
+    }
+  }
+  let patches: Int32Array | null = null;
+  let coating: Float32Array | null = null;
+  const paths: ReturnType<typeof extractPaths> = [];
+  for (const { name, doc } of docs) {
+    patches ??= extractFaceValues(doc, tris, /patch|segment/i, true) as Int32Array | null;
+    coating ??= extractFaceValues(doc, tris, /thick|film|coat/i, false) as Float32Array | null;
+    for (const p of extractPaths(doc, name)) paths.push(p);
+  }
+  scene.setPatches(patches);
+  const range = scene.setCoating(coating);
+  drawColourBar(range);
+  // Paths from path files (world frame), else from the programs' targets (below, with motion).
+  const pg = scene.clearLayer('paths');
+  const tg = scene.clearLayer('transitions');
+  for (const p of paths) {
+    const colour = TASK_COLOUR[p.task] ?? 0x208020;
+    (p.toolOn ? pg : tg).add(polyline(p.points, p.toolOn ? colour : 0x888888, !p.toolOn));
+  }
+  scene.layer('paths').available = paths.some((p) => p.toolOn);
+  scene.layer('transitions').available = paths.some((p) => !p.toolOn);
+}
+
+function drawColourBar(range: { min: number; max: number } | null): void {
+  const box = $('colorbar');
+  box.hidden = !range;
+  if (!range) return;
+  const c = $<HTMLCanvasElement>('colorbar-canvas');
+  const ctx = c.getContext('2d');
+  if (!ctx) return;
+  const col = new THREE.Color();
+  for (let x = 0; x < c.width; x++) {
+    heat(x / (c.width - 1), col);
+    ctx.fillStyle = `#${col.getHexString()}`;
+    ctx.fillRect(x, 0, 1, c.height);
+  }
+  $('colorbar-labels').textContent = `${fmt(range.min)} … ${fmt(range.max)} µm`;
+}
+
+async function loadMotion(): Promise<void> {
+  state.motion.clear();
+  const trace = scene.clearLayer('trace');
+  const targets = scene.clearLayer('targets');
+  const wobj = state.report?.work_object?.uframe ? poseMatrix(state.report.work_object.uframe) : new THREE.Matrix4();
+  const pathsFromFiles = scene.layer('paths').available;
+  for (const r of state.cell?.robots ?? []) {
+    let m: MotionView | null = null;
+    try {
+      m = await getJson<MotionView>(`/api/robot/${r.task}/motion`);
+    } catch (e) {
+      logLine(`motion of ${r.task}: ${(e as Error).message}`);
+    }
+    if (!m || m.samples.length === 0) continue;
+    state.motion.set(r.task, m);
+    const colour = TASK_COLOUR[r.task] ?? 0x208020;
+    // Targets in the world (from the work object frame); unreachable red, colliding orange.
+    const ok: number[] = [], bad: number[] = [], hit: number[] = [];
+    const v = new THREE.Vector3();
+    let run: number[] = [];
+    let runOn: boolean | null = null;
+    const flush = () => {
+      if (run.length >= 6 && !pathsFromFiles && runOn !== null) {
+        scene.layer(runOn ? 'paths' : 'transitions').group.add(polyline(run, runOn ? colour : 0x888888, !runOn));
+        scene.layer(runOn ? 'paths' : 'transitions').available = true;
+      }
+    };
+    for (const ins of m.instructions) {
+      if (!ins.pos_mm) continue;
+      v.set(...ins.pos_mm).applyMatrix4(wobj);
+      (!ins.reachable ? bad : !ins.collision_free ? hit : ok).push(v.x, v.y, v.z);
+      if (runOn !== ins.tool_on) {
+        const last = run.slice(-3);
+        flush();
+        run = last;
+        runOn = ins.tool_on;
+      }
+      run.push(v.x, v.y, v.z);
+    }
+    flush();
+    for (const [pts, c, size] of [[ok, colour, 6], [hit, 0xff9900, 14], [bad, 0xff0000, 14]] as const) {
+      if (!pts.length) continue;
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.Float32BufferAttribute(pts, 3));
+      targets.add(new THREE.Points(g, new THREE.PointsMaterial({ color: c, size, sizeAttenuation: false })));
+    }
+    scene.layer('targets').available = true;
+    // TCP trace: all samples, drawn up to the current time.
+    const tcp = m.samples.flatMap((s) => s.tcp_mm);
+    const line = polyline(tcp, colour);
+    line.name = `trace ${r.task}`;
+    line.geometry.setDrawRange(0, 1);
+    trace.add(line);
+    scene.layer('trace').available = true;
+  }
+  const ranges = [...state.motion.values()].map((m) => m.t_range);
+  state.t0 = ranges.length ? Math.min(...ranges.map((r) => r[0])) : 0;
+  state.t1 = ranges.length ? Math.max(...ranges.map((r) => r[1])) : 0;
+  setTime(state.t0);
+}
+
+// ---------------------------------------------------------------- simulation
+
+/** Index of the last sample at or before t. */
+function sampleAt(m: MotionView, t: number): number {
+  let lo = 0, hi = m.samples.length - 1;
+  if (t <= m.samples[0].t_s) return 0;
+  if (t >= m.samples[hi].t_s) return hi;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if (m.samples[mid].t_s <= t) lo = mid; else hi = mid;
+  }
+  return lo;
+}
+
+function setTime(t: number): void {
+  state.time = Math.min(Math.max(t, state.t0), state.t1);
+  for (const [task, m] of state.motion) {
+    const rig = scene.robots.get(task);
+    if (!rig) continue;
+    const i = sampleAt(m, state.time);
+    const a = m.samples[i];
+    const b = m.samples[Math.min(i + 1, m.samples.length - 1)];
+    const span = b.t_s - a.t_s;
+    const f = span > 1e-12 ? Math.min(Math.max((state.time - a.t_s) / span, 0), 1) : 0;
+    const frames = a.frames.map((fa, k) => {
+      const fb = b.frames[k];
+      const qa = new THREE.Quaternion(fa[4], fa[5], fa[6], fa[3]);
+      const qb = new THREE.Quaternion(fb[4], fb[5], fb[6], fb[3]);
+      qa.slerp(qb, f);
+      return [fa[0] + f * (fb[0] - fa[0]), fa[1] + f * (fb[1] - fa[1]), fa[2] + f * (fb[2] - fa[2]), qa.w, qa.x, qa.y, qa.z];
+    });
+    rig.setFrames(m.links, frames);
+    const on = f < 1 ? a.tool_on && (f === 0 || b.tool_on) : b.tool_on;
+    rig.setGun(on);
+    const joints = a.joints_deg.map((ja, k) => ja + f * (b.joints_deg[k] - ja));
+    showJoints(task, joints, on);
+    const trace = scene.layer('trace').group.getObjectByName(`trace ${task}`) as THREE.Line | undefined;
+    trace?.geometry.setDrawRange(0, i + 2);
+  }
+  const has = state.motion.size > 0;
+  $('time').textContent = has ? `t = ${fmt(state.time, 2)} s / ${fmt(state.t1, 2)} s` : 'no motion planned in this folder';
+  const span = state.t1 - state.t0;
+  $<HTMLInputElement>('scrub').value = String(span > 0 ? Math.round(((state.time - state.t0) / span) * 1000) : 0);
+  scene.invalidate();
+}
+
+let lastFrame = 0;
+function tick(now: number): void {
+  requestAnimationFrame(tick);
+  const dt = lastFrame ? (now - lastFrame) / 1000 : 0;
+  lastFrame = now;
+  if (!state.playing) return;
+  if (state.time >= state.t1) {
+    setPlaying(false);
+    return;
+  }
+  setTime(state.time + dt * state.speed);
+}
+requestAnimationFrame(tick);
+
+function setPlaying(on: boolean): void {
+  state.playing = on && state.motion.size > 0;
+  $('play').textContent = state.playing ? '⏸ Pause' : '▶ Play';
+}
+
+$('play').addEventListener('click', () => {
+  if (!state.playing && state.time >= state.t1) setTime(state.t0);
+  setPlaying(!state.playing);
+});
+$('reset').addEventListener('click', () => {
+  setPlaying(false);
+  setTime(state.t0);
+});
+$('scrub').addEventListener('input', (e) => {
+  const v = Number((e.target as HTMLInputElement).value) / 1000;
+  setTime(state.t0 + v * (state.t1 - state.t0));
+});
+$('speed').addEventListener('change', (e) => (state.speed = Number((e.target as HTMLSelectElement).value)));
+
+// ---------------------------------------------------------------- panels
+
+function buildTree(): void {
+  const ul = $('tree');
+  ul.replaceChildren();
+  const item = (label: string, select: () => void) => {
+    const li = el('li', {}, label);
+    li.addEventListener('click', () => {
+      ul.querySelectorAll('li').forEach((x) => x.classList.remove('sel'));
+      li.classList.add('sel');
+      select();
+    });
+    ul.append(li);
+  };
+  const sel = $('selection');
+  const pose = (p: { pos_mm: number[]; quat: number[] }) =>
+    `pos ${p.pos_mm.map((v) => fmt(v)).join(', ')} mm · quat ${p.quat.map((v) => fmt(v, 4)).join(', ')}`;
+  const unhighlight = () => scene.robots.forEach((r) => r.highlight(false));
+  for (const r of state.cell?.robots ?? []) {
+    item(`${r.task}: ${r.model} (${r.role}), tool ${r.tool.name}`, () => {
+      unhighlight();
+      scene.robots.get(r.task)?.highlight(true);
+      sel.textContent = `${r.task} base: ${pose(r.base)}; TCP in flange: ${pose(r.tool.tcp)}`;
+      scene.invalidate();
+    });
+  }
+  if (state.cell) {
+    const t = state.cell.table;
+    item(`table: ${t.name}`, () => {
+      unhighlight();
+      sel.textContent = `top centre ${pose(t.pose)}; top ${t.top_size_mm.join(' × ')} mm, height ${t.height_mm} mm`;
+      scene.invalidate();
+    });
+  }
+  const w = state.report?.workpiece;
+  if (w) {
+    item(`workpiece: ${w.source ?? w.kind ?? ''}`, () => {
+      unhighlight();
+      const p = w.prepared ?? {};
+      sel.textContent = `${p.triangles ?? '?'} triangles, ${(p.size_mm ?? []).map((v: number) => fmt(v, 0)).join(' × ')} mm; work object ${state.report?.work_object?.name ?? ''}`;
+      scene.invalidate();
+    });
+  }
+  for (const t of state.report?.tasks ?? []) {
+    item(`task ${t.task}: ${t.process}`, () => {
+      unhighlight();
+      sel.textContent = `r ${t.tool_radius_mm} mm, overlap ${t.overlap_mm} mm, stand-off ${t.standoff_mm} mm, ${t.speed_mm_s} mm/s`;
+    });
+  }
+}
+
+function buildLayers(): void {
+  const box = $('layers');
+  box.replaceChildren();
+  for (const l of scene.layers.values()) {
+    const id = `layer-${l.id}`;
+    const label = el('label', { class: l.available ? '' : 'na', 'data-testid': id });
+    const cb = el('input', { type: 'checkbox', id }) as HTMLInputElement;
+    cb.checked = l.group.visible;
+    cb.disabled = !l.available;
+    cb.addEventListener('change', () => scene.setLayerVisible(l.id, cb.checked));
+    label.append(cb, ` ${l.label}${l.available ? '' : ' (not in this folder)'}`);
+    box.append(label);
+  }
+}
+
+function showJoints(task: string, joints: number[], gunOn?: boolean): void {
+  const row = document.querySelector(`[data-joints="${task}"]`);
+  if (row) row.textContent = `${task}: ${joints.map((j) => fmt(j, 1)).join(' / ')}°${gunOn === undefined ? '' : gunOn ? ' · gun ON' : ' · gun off'}`;
+  const hud = $('hud');
+  const lines = [...document.querySelectorAll('[data-joints]')].map((r) => r.textContent ?? '');
+  hud.textContent = lines.join('\n');
+}
+
+function buildJog(): void {
+  const box = $('jog');
+  box.replaceChildren();
+  for (const r of state.cell?.robots ?? []) {
+    const div = el('div', { class: 'jog' });
+    div.append(el('div', { 'data-joints': r.task, 'data-testid': `joints-${r.task}` }, `${r.task}: ${r.home_deg.map((j) => fmt(j, 1)).join(' / ')}°`));
+    const sliders: HTMLInputElement[] = [];
+    const apply = async () => {
+      const j = sliders.map((s) => Number(s.value));
+      try {
+        const p = await getJson<PoseView>(`/api/robot/${r.task}/pose?joints=${j.join(',')}`);
+        if (p) {
+          scene.robots.get(r.task)?.setLinkPoses(p.links);
+          showJoints(r.task, p.joints_deg);
+          scene.invalidate();
+        }
+      } catch (e) {
+        logLine((e as Error).message);
+      }
+    };
+    r.limits_deg.forEach(([lo, hi], k) => {
+      const s = el('input', {
+        type: 'range', min: String(Math.max(lo, -360)), max: String(Math.min(hi, 360)), step: '0.5',
+        value: String(r.home_deg[k]), 'data-testid': `jog-${r.task}-${k + 1}`, title: `axis ${k + 1}`,
+      }) as HTMLInputElement;
+      s.addEventListener('input', apply);
+      sliders.push(s);
+      div.append(el('span', { class: 'small' }, `${k + 1}`), s);
+    });
+    const home = el('button', { 'data-testid': `home-${r.task}` }, 'home');
+    home.addEventListener('click', () => {
+      sliders.forEach((s, k) => (s.value = String(r.home_deg[k])));
+      apply();
+    });
+    div.append(home);
+    box.append(div);
+  }
+}
+
+const FIELDS: [keyof TaskView, string, string][] = [
+  ['tool_radius_mm', 'tool radius', 'mm'],
+  ['overlap_mm', 'overlap', 'mm'],
+  ['standoff_mm', 'stand-off', 'mm'],
+  ['angle_tolerance_deg', 'angle tolerance', '°'],
+  ['linear_deviation_mm', 'linear deviation', 'mm'],
+  ['arc_deviation_mm', 'arc deviation', 'mm'],
+  ['speed_mm_s', 'speed', 'mm/s'],
+];
+
+function buildSettings(): void {
+  const form = $<HTMLFormElement>('settings');
+  form.replaceChildren();
+  const p = state.project;
+  if (!p) {
+    form.textContent = 'no project.toml in this folder';
+    return;
+  }
+  for (const t of p.tasks) {
+    const fs = el('fieldset');
+    fs.append(el('legend', {}, `${t.task} (${t.process})`));
+    for (const [key, label, unit] of FIELDS) {
+      const lab = el('label');
+      const inp = el('input', { type: 'number', step: 'any', name: `${t.task}.${key}`, 'data-testid': `set-${t.task}-${key}`, value: String(t[key]) }) as HTMLInputElement;
+      inp.disabled = !p.editable;
+      lab.append(`${label} `, inp, ` ${unit}`);
+      fs.append(lab);
+    }
+    const arcs = el('label');
+    const cb = el('input', { type: 'checkbox', name: `${t.task}.use_arcs` }) as HTMLInputElement;
+    cb.checked = t.use_arcs;
+    cb.disabled = !p.editable;
+    arcs.append(cb, ' arcs (MoveC)');
+    const tr = el('label');
+    const sel = el('select', { name: `${t.task}.transition` }) as HTMLSelectElement;
+    for (const o of ['auto', 'bounding-box', 'hemisphere', 'direct']) sel.append(el('option', { value: o }, o));
+    sel.value = t.transition;
+    sel.disabled = !p.editable;
+    tr.append('transition ', sel);
+    fs.append(arcs, tr);
+    const save = el('button', { type: 'button', 'data-testid': `save-${t.task}` }, `Save ${t.task}`) as HTMLButtonElement;
+    save.disabled = !p.editable;
+    save.addEventListener('click', async () => {
+      const change: Record<string, unknown> = {};
+      for (const [key] of FIELDS) {
+        const v = Number((form.elements.namedItem(`${t.task}.${key}`) as HTMLInputElement).value);
+        if (v !== t[key]) change[key] = v;
+      }
+      if (cb.checked !== t.use_arcs) change.use_arcs = cb.checked;
+      if (sel.value !== t.transition) change.transition = sel.value;
+      try {
+        state.project = await sendJson<ProjectView>('PUT', `/api/project/task/${t.task}`, change);
+        logLine(`${t.task}: settings saved to project.toml (plan again to apply them)`);
+        buildSettings();
+      } catch (e) {
+        logLine(`${t.task}: ${(e as Error).message}`);
+      }
+    });
+    fs.append(save);
+    form.append(fs);
+  }
+  $<HTMLButtonElement>('plan').disabled = !p.editable;
+}
+
+function buildFiles(): void {
+  const ul = $('files');
+  ul.replaceChildren();
+  for (const f of state.files) {
+    const li = el('li');
+    const a = el('a', { href: `/api/file/${f.path}`, download: f.path.split('/').pop() ?? f.path }, f.path);
+    li.append(a, ` (${f.bytes < 1e4 ? `${f.bytes} B` : `${fmt(f.bytes / 1024, 0)} KiB`})`);
+    ul.append(li);
+  }
+}
+
+/** The report's figures: known sections first, anything else generically. */
+function buildFigures(): void {
+  const box = $('figures');
+  box.replaceChildren();
+  const r = state.report;
+  if (!r) {
+    box.textContent = 'no report.json';
+    return;
+  }
+  const table = (rows: (string | number)[][], head?: string[]) => {
+    const t = el('table');
+    if (head) {
+      const tr = el('tr');
+      head.forEach((h) => tr.append(el('th', {}, h)));
+      t.append(tr);
+    }
+    for (const row of rows) {
+      const tr = el('tr');
+      row.forEach((c) => tr.append(el('td', {}, typeof c === 'number' ? String(Math.round(c * 1000) / 1000) : c)));
+      t.append(tr);
+    }
+    return t;
+  };
+  box.append(el('h3', {}, 'Stages'));
+  box.append(table((r.stages ?? []).map((s: any) => [s.stage, s.status, s.seconds == null ? '' : `${fmt(s.seconds, 3)} s`]), ['stage', 'status', 'time']));
+  const known = new Set(['schema', 'generator', 'project', 'stages', 'missing_stages', 'warnings']);
+  for (const [key, value] of Object.entries(r)) {
+    if (known.has(key) || value == null) continue;
+    box.append(el('h3', {}, key.replace(/_/g, ' ')));
+    if (Array.isArray(value) && value.length && typeof value[0] === 'object') {
+      const cols = Object.keys(value[0]).filter((k) => typeof value[0][k] !== 'object');
+      box.append(table(value.slice(0, 50).map((v: any) => cols.map((c) => v[c] ?? '')), cols));
+    } else if (typeof value === 'object' && !Array.isArray(value)) {
+      const rows = Object.entries(value as object)
+        .filter(([, v]) => typeof v !== 'object' || v === null || (Array.isArray(v) && v.length <= 4 && v.every((x) => typeof x === 'number')))
+        .map(([k, v]) => [k, Array.isArray(v) ? v.map((x) => fmt(x, 1)).join(', ') : String(v)]);
+      if (rows.length) box.append(table(rows));
+      for (const [k, v] of Object.entries(value as object)) {
+        if (v && typeof v === 'object' && !Array.isArray(v)) {
+          const sub = Object.entries(v).filter(([, x]) => typeof x !== 'object').map(([a, b]) => [`${k}.${a}`, String(b)]);
+          if (sub.length) box.append(table(sub));
+        }
+      }
+    } else {
+      box.append(el('div', {}, String(value)));
+    }
+  }
+  if ((r.warnings ?? []).length) {
+    box.append(el('h3', {}, 'Warnings'));
+    for (const w of r.warnings) box.append(el('div', { class: 'warn' }, `[${w.stage}] ${w.message}`));
+  }
+}
+
+// ---------------------------------------------------------------- planning
+
+function logLine(text: string): void {
+  const log = $('log');
+  log.textContent += `${text}\n`;
+  log.scrollTop = log.scrollHeight;
+}
+
+let seen = -1;
+function onJobEvent(e: JobEvent): void {
+  if (e.seq <= seen) return;
+  seen = e.seq;
+  logLine(e.message);
+  const prog = $<HTMLProgressElement>('plan-progress');
+  const stages = state.report?.stages?.length || 13;
+  if (e.kind === 'job_started') {
+    prog.max = stages;
+    prog.value = 0;
+    $('job-state').textContent = 'running';
+    $<HTMLButtonElement>('plan').disabled = true;
+  } else if (e.kind === 'stage_finished') {
+    prog.value = Math.min(prog.value + 1, prog.max);
+    $('job-state').textContent = `running: ${e.stage} ${e.status}`;
+  } else if (e.kind === 'stage_started') {
+    $('job-state').textContent = `running: ${e.stage}…`;
+  } else if (e.kind === 'job_done' || e.kind === 'job_failed') {
+    prog.value = prog.max;
+    $('job-state').textContent = e.kind === 'job_done' ? `done (job ${e.job})` : `failed (job ${e.job})`;
+    $<HTMLButtonElement>('plan').disabled = !(state.project?.editable ?? false);
+    if (e.kind === 'job_done') loadAll().catch((err) => status(`reload failed: ${err}`));
+  }
+}
+
+async function connectEvents(): Promise<void> {
+  const st = await getJson<JobState>('/api/job');
+  // Show the current job's past; then stream what comes next.
+  for (const e of st?.events ?? []) {
+    if (st?.running) onJobEvent(e);
+    else seen = Math.max(seen, e.seq);
+  }
+  const es = new EventSource(`/api/events?from=${st?.next_seq ?? 0}`);
+  es.addEventListener('job', (m) => onJobEvent(JSON.parse((m as MessageEvent).data)));
+}
+
+$('plan').addEventListener('click', async () => {
+  try {
+    await sendJson('POST', '/api/plan');
+  } catch (e) {
+    logLine((e as Error).message);
+  }
+});
+
+$('fit').addEventListener('click', () => scene.fitView());
+$('display-mode').addEventListener('change', (e) => scene.setDisplayMode((e.target as HTMLSelectElement).value as DisplayMode));
+
+loadAll()
+  .then(connectEvents)
+  .catch((e) => {
+    status(`error: ${(e as Error).message}`);
+    document.body.dataset.ready = 'error';
+  });

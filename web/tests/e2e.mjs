@@ -1,0 +1,207 @@
+// End-to-end test of the web app in real headless Chromium (Debian's /usr/bin/chromium, driven
+// by playwright-core; no browser download).
+//
+//   node tests/e2e.mjs --rosi3d PATH/TO/rosi3d --folder OUT_DIR [--artifacts DIR] [--frontend-dir DIST]
+//
+// Starts `rosi3d serve OUT_DIR --port 0`, loads the page and checks: the scene renders (pixel
+// sampling of the WebGL canvas), layers toggle, the robots move (simulation when the folder has
+// motion, else the joint sliders) with joint values changing in the UI, a setting is saved and
+// survives a reload, a plan runs with live progress. Screenshots go to the artefacts folder.
+import { spawn } from 'node:child_process';
+import { mkdirSync, writeFileSync } from 'node:fs';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+const args = Object.fromEntries(
+  process.argv.slice(2).reduce((acc, a, i, all) => (a.startsWith('--') ? [...acc, [a.slice(2), all[i + 1]]] : acc), []),
+);
+const rosi3d = args.rosi3d ?? '../target/debug/rosi3d';
+const folder = args.folder ?? '../out/demo';
+const artifacts = path.resolve(args.artifacts ?? 'test-artifacts');
+const executablePath = process.env.CHROMIUM ?? '/usr/bin/chromium';
+mkdirSync(artifacts, { recursive: true });
+
+const t0 = Date.now();
+const log = (...a) => console.log(`[e2e ${((Date.now() - t0) / 1000).toFixed(1)}s]`, ...a);
+let failures = 0;
+function check(cond, what) {
+  if (cond) log('ok  ', what);
+  else {
+    failures++;
+    log('FAIL', what);
+  }
+}
+
+// ---- the server
+const serveArgs = ['serve', folder, '--port', '0'];
+if (args['frontend-dir']) serveArgs.push('--frontend-dir', args['frontend-dir']);
+const server = spawn(rosi3d, serveArgs, { stdio: ['ignore', 'pipe', 'inherit'] });
+const url = await new Promise((resolve, reject) => {
+  let buf = '';
+  const timer = setTimeout(() => reject(new Error('rosi3d serve printed no URL within 30 s')), 30000);
+  server.stdout.on('data', (d) => {
+    buf += d;
+    const m = /open (http:\/\/\S+)/.exec(buf);
+    if (m) {
+      clearTimeout(timer);
+      resolve(m[1]);
+    }
+  });
+  server.on('exit', (code) => reject(new Error(`rosi3d serve exited with ${code}`)));
+});
+log('server at', url);
+
+const browser = await chromium.launch({
+  executablePath,
+  headless: true,
+  args: [
+    '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync',
+    // Software WebGL (SwiftShader) when there is no GPU.
+    '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+  ],
+});
+
+/** Fraction of sampled canvas pixels that differ from the background, and a fingerprint. */
+async function canvasStats(page) {
+  return page.evaluate(() => {
+    const c = document.getElementById('canvas');
+    const off = document.createElement('canvas');
+    off.width = c.width;
+    off.height = c.height;
+    const ctx = off.getContext('2d');
+    ctx.drawImage(c, 0, 0);
+    const { data } = ctx.getImageData(0, 0, off.width, off.height);
+    const bg = [0xee, 0xf1, 0xf4];
+    let diff = 0, n = 0, hash = 0;
+    const colours = new Set();
+    for (let y = 0; y < off.height; y += 4) {
+      for (let x = 0; x < off.width; x += 4) {
+        const i = 4 * (y * off.width + x);
+        const d = Math.abs(data[i] - bg[0]) + Math.abs(data[i + 1] - bg[1]) + Math.abs(data[i + 2] - bg[2]);
+        n++;
+        if (d > 30) diff++;
+        colours.add((data[i] >> 4) << 8 | (data[i + 1] >> 4) << 4 | (data[i + 2] >> 4));
+        hash = (hash * 31 + data[i] + 7 * data[i + 1] + 13 * data[i + 2]) >>> 0;
+      }
+    }
+    return { w: off.width, h: off.height, fraction: diff / n, colours: colours.size, hash };
+  });
+}
+
+async function settle(page) {
+  // Two animation frames: the renderer draws on the next frame after a change.
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+}
+
+try {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  const consoleErrors = [];
+  // 404s are answers ("not planned yet", e.g. no motion.json), not page errors.
+  page.on('console', (m) => m.type() === 'error' && !/status of 404/.test(m.text()) && consoleErrors.push(m.text()));
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  await page.goto(url);
+  await page.waitForFunction(() => document.body.dataset.ready, null, { timeout: 60000 });
+  check((await page.evaluate(() => document.body.dataset.ready)) === 'true', `page loaded (${await page.textContent('#status')})`);
+  await settle(page);
+
+  // ---- the scene renders
+  const s0 = await canvasStats(page);
+  log('canvas', JSON.stringify(s0));
+  check(s0.w > 300 && s0.h > 300, 'canvas has a real size');
+  check(s0.fraction > 0.05, `canvas not blank: ${(100 * s0.fraction).toFixed(1)} % of samples differ from the background`);
+  check(s0.colours > 20, `scene has shading: ${s0.colours} distinct colours`);
+  await page.screenshot({ path: path.join(artifacts, 'cell.png') });
+  const tris = await page.evaluate(() => window.rosi.scene.triangles);
+  check(tris > 100, `workpiece loaded: ${tris} triangles`);
+  const robots = await page.evaluate(() => window.rosi.scene.robots.size);
+  check(robots === 2, `two robots drawn (${robots})`);
+
+  // ---- layers toggle
+  await page.uncheck('#layer-robots');
+  await settle(page);
+  const s1 = await canvasStats(page);
+  check(s1.hash !== s0.hash && s1.fraction < s0.fraction, `hiding the robots changes the picture (${(100 * s1.fraction).toFixed(1)} %)`);
+  await page.uncheck('#layer-workpiece');
+  await page.uncheck('#layer-table');
+  await settle(page);
+  const s2 = await canvasStats(page);
+  check(s2.fraction < s1.fraction, `hiding table and workpiece leaves less (${(100 * s2.fraction).toFixed(1)} %)`);
+  for (const id of ['robots', 'workpiece', 'table']) await page.check(`#layer-${id}`);
+  await page.selectOption('#display-mode', 'wireframe');
+  await settle(page);
+  await page.screenshot({ path: path.join(artifacts, 'wireframe.png') });
+  await page.selectOption('#display-mode', 'smooth');
+  const available = await page.evaluate(() => [...window.rosi.scene.layers.values()].filter((l) => l.available).map((l) => l.id));
+  log('layers with data:', available.join(', '));
+
+  // ---- robots move: the simulation when motion is planned, else the joint sliders
+  const hasMotion = await page.evaluate(() => window.rosi.state.motion.size > 0);
+  const joints1 = await page.textContent('[data-testid="joints-T_ROB1"]');
+  const before = await canvasStats(page);
+  if (hasMotion) {
+    await page.selectOption('#speed', '10');
+    await page.click('#play');
+    await page.waitForTimeout(1500);
+    const mid = await page.textContent('[data-testid="joints-T_ROB1"]');
+    const midT = await page.textContent('#time');
+    await page.waitForTimeout(1000);
+    const later = await page.textContent('[data-testid="joints-T_ROB1"]');
+    await page.screenshot({ path: path.join(artifacts, 'simulation.png') });
+    check(mid !== joints1 || later !== mid, `simulation moves the robot: "${joints1}" → "${mid}" → "${later}" (${midT})`);
+    await page.click('#play');
+  } else {
+    log('no motion.json in this folder: moving T_ROB1 by its joint sliders instead');
+    await page.locator('[data-testid="jog-T_ROB1-1"]').fill('60');
+    await page.locator('[data-testid="jog-T_ROB1-2"]').fill('30');
+    await page.waitForFunction((j) => document.querySelector('[data-testid="joints-T_ROB1"]').textContent !== j, joints1);
+    await settle(page);
+    const after = await canvasStats(page);
+    const joints2 = await page.textContent('[data-testid="joints-T_ROB1"]');
+    check(joints2.includes('60.0') && joints2 !== joints1, `joint values in the UI change: "${joints1}" → "${joints2}"`);
+    check(after.hash !== before.hash, 'the robot is drawn in its new pose');
+    await page.screenshot({ path: path.join(artifacts, 'jog.png') });
+    await page.click('[data-testid="home-T_ROB1"]');
+  }
+
+  // ---- edit a setting, save, reload
+  const field = '[data-testid="set-T_ROB1-standoff_mm"]';
+  const old = Number(await page.inputValue(field));
+  const want = old === 160 ? 170 : 160;
+  await page.fill(field, String(want));
+  await page.click('[data-testid="save-T_ROB1"]');
+  await page.waitForFunction((w) => document.getElementById('log').textContent.includes('settings saved'), want);
+  await page.reload();
+  await page.waitForFunction(() => document.body.dataset.ready, null, { timeout: 60000 });
+  check(Number(await page.inputValue(field)) === want, `stand-off saved and reloaded: ${old} → ${want} mm`);
+  // Put it back so the folder plans as before.
+  await page.fill(field, String(old));
+  await page.click('[data-testid="save-T_ROB1"]');
+  await page.waitForFunction(() => (document.getElementById('log').textContent.match(/settings saved/g) ?? []).length >= 1);
+
+  // ---- plan from the page with progress
+  await page.click('#plan');
+  await page.waitForFunction(() => /running|done/.test(document.getElementById('job-state').textContent), null, { timeout: 20000 });
+  const seenRunning = await page.textContent('#job-state');
+  await page.waitForFunction(() => /^(done|failed)/.test(document.getElementById('job-state').textContent), null, { timeout: 600000 });
+  const jobState = await page.textContent('#job-state');
+  const logText = await page.textContent('#log');
+  const progress = await page.evaluate(() => [document.getElementById('plan-progress').value, document.getElementById('plan-progress').max]);
+  check(jobState.startsWith('done'), `plan from the page: ${jobState} (seen "${seenRunning}")`);
+  check(/load.*done|done in/i.test(logText) && logText.includes('planned:'), 'message log shows the stages and the result');
+  check(progress[0] === progress[1] && progress[1] > 1, `progress bar complete (${progress.join('/')})`);
+  await page.waitForFunction(() => document.body.dataset.ready === 'true');
+  await settle(page);
+  await page.screenshot({ path: path.join(artifacts, 'after-plan.png') });
+
+  check(consoleErrors.length === 0, `no errors in the page console${consoleErrors.length ? `: ${consoleErrors.join(' | ')}` : ''}`);
+  writeFileSync(path.join(artifacts, 'e2e.log.json'), JSON.stringify({ url, failures, s0, available, hasMotion }, null, 2));
+} catch (e) {
+  failures++;
+  log('FAIL', e.stack ?? e);
+} finally {
+  await browser.close();
+  server.kill('SIGTERM');
+}
+log(failures ? `${failures} check(s) failed` : 'all checks passed', `— screenshots in ${artifacts}`);
+process.exit(failures ? 1 : 0);
