@@ -88,6 +88,16 @@ pub(crate) fn prims_closer_than(p: &Prim, q: &Prim, threshold: f64) -> bool {
         }
         (Prim::Capsule { a, b, r }, Prim::Box { pose, half })
         | (Prim::Box { pose, half }, Prim::Capsule { a, b, r }) => {
+            // Separating box axis first (exact reject), GJK only when it fails.
+            let la = pose.inverse_transform_point(&a);
+            let lb = pose.inverse_transform_point(&b);
+            let g = r + threshold;
+            for k in 0..3 {
+                let lim = half[k] + g;
+                if (la[k] > lim && lb[k] > lim) || (la[k] < -lim && lb[k] < -lim) {
+                    return false;
+                }
+            }
             capsule_box_distance(&a, &b, r, &pose, &half) < threshold
         }
         (Prim::Box { pose: p1, half: h1 }, Prim::Box { pose: p2, half: h2 }) => {
@@ -119,11 +129,20 @@ pub(crate) fn prim_triangle_closer_than(p: &Prim, tri: &[Point3; 3], threshold: 
     match *p {
         Prim::Capsule { a, b, r } => segment_triangle_closer_than(&a, &b, tri, threshold + r),
         Prim::Box { pose, half } => {
-            let lt = Triangle::new(
-                pose.inverse_transform_point(&tri[0]),
-                pose.inverse_transform_point(&tri[1]),
-                pose.inverse_transform_point(&tri[2]),
-            );
+            let l = tri.map(|p| pose.inverse_transform_point(&p));
+            // Separating axes: the box faces and the triangle normal (exact rejects).
+            for k in 0..3 {
+                let lim = half[k] + threshold;
+                if l.iter().all(|p| p[k] > lim) || l.iter().all(|p| p[k] < -lim) {
+                    return false;
+                }
+            }
+            let n = (l[1] - l[0]).cross(&(l[2] - l[0]));
+            let radius = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs();
+            if n.dot(&l[0].coords).abs() > radius + threshold * n.norm() {
+                return false;
+            }
+            let lt = Triangle::new(l[0], l[1], l[2]);
             let d = parry3d_f64::query::distance(
                 &Pose::identity(),
                 &Cuboid::new(half),
@@ -307,7 +326,16 @@ pub(crate) fn segment_triangle_closer_than(
             return false;
         }
     }
-    segment_triangle_dist2(p, q, tri) < t * t
+    let t2 = t * t;
+    if segment_hits_triangle(p, q, tri) {
+        return true;
+    }
+    let [a, b, c] = tri;
+    (closest_point_on_triangle(p, a, b, c) - p).norm_squared() < t2
+        || (closest_point_on_triangle(q, a, b, c) - q).norm_squared() < t2
+        || segment_segment_dist2(p, q, a, b) < t2
+        || segment_segment_dist2(p, q, b, c) < t2
+        || segment_segment_dist2(p, q, c, a) < t2
 }
 
 /// Ray–triangle hit distance along `dir` from `o` (two-sided), if within `max_t`.
@@ -404,6 +432,39 @@ mod tests {
             let t = Triangle::new(a, b, c);
             let theirs = parry3d_f64::query::distance(&Pose::identity(), &seg, &Pose::identity(), &t).unwrap();
             prop_assert!((ours - theirs).abs() < 1e-6, "ours {} parry {}", ours, theirs);
+        }
+
+        /// The separating-axis rejects in front of GJK never change the answer.
+        #[test]
+        fn box_tests_match_parry(
+            c in pt(), axis in pt(), angle in -3.0..3.0f64,
+            h in (0.01..0.5f64, 0.01..0.5f64, 0.01..0.5f64),
+            a in pt(), b in pt(), r in 0.0..0.3f64, t in 0.0..0.2f64,
+            p0 in pt(), p1 in pt(), p2 in pt(),
+        ) {
+            let rot = nalgebra::Unit::try_new(axis.coords, 1e-6)
+                .map_or_else(rosi_core::math::UnitQuaternion::identity, |ax| {
+                    rosi_core::math::UnitQuaternion::from_axis_angle(&ax, angle)
+                });
+            let pose = Pose::from_parts(rosi_core::math::Translation3::from(c.coords), rot);
+            let half = Vector3::new(h.0, h.1, h.2);
+            let bx = Prim::Box { pose, half };
+            let cap = Prim::Capsule { a, b, r };
+            let d = parry3d_f64::query::distance(&pose, &Cuboid::new(half), &Pose::identity(), &Capsule::new(a, b, r)).unwrap();
+            if (d - t).abs() > 1e-9 {
+                prop_assert_eq!(prims_closer_than(&bx, &cap, t), d < t);
+                prop_assert_eq!(prims_closer_than(&cap, &bx, t), d < t);
+            }
+            let tri = [p0, p1, p2];
+            prop_assume!((p1 - p0).cross(&(p2 - p0)).norm() > 1e-3);
+            let d = parry3d_f64::query::distance(&pose, &Cuboid::new(half), &Pose::identity(), &Triangle::new(p0, p1, p2)).unwrap();
+            if (d - t).abs() > 1e-9 {
+                prop_assert_eq!(prim_triangle_closer_than(&bx, &tri, t), d < t);
+            }
+            let dc = (segment_triangle_dist2(&a, &b, &tri).sqrt() - r).max(0.0);
+            if (dc - t).abs() > 1e-9 {
+                prop_assert_eq!(prim_triangle_closer_than(&cap, &tri, t), dc < t);
+            }
         }
 
         #[test]

@@ -7,7 +7,9 @@ mod scene;
 
 pub use motion::{lerp, MotionCheck, MotionFault};
 pub use options::CollisionOptions;
-pub use scene::{Body, Collision, Obstacle, PoseCheck, RobotIndex, Scene, MAX_BODIES};
+pub use scene::{
+    Body, BodyShape, Collision, Obstacle, PlacedBody, PoseCheck, RobotIndex, Scene, MAX_BODIES,
+};
 
 /// Why a scene cannot be built.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]

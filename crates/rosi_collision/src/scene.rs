@@ -123,6 +123,52 @@ impl PoseCheck {
     }
 }
 
+/// A body shape placed in the world (for drawing and for cross-checks with other libraries).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum BodyShape {
+    /// Segment `a`–`b` swept by a sphere of `radius` (a sphere when `a == b`).
+    Capsule {
+        /// First end point.
+        a: Point3,
+        /// Second end point.
+        b: Point3,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// An oriented box.
+    Box {
+        /// Pose of the box centre.
+        center: Pose,
+        /// Half edge lengths.
+        half_extents: Vector3,
+    },
+}
+
+impl From<Prim> for BodyShape {
+    fn from(p: Prim) -> Self {
+        match p {
+            Prim::Capsule { a, b, r } => Self::Capsule { a, b, radius: r },
+            Prim::Box { pose, half } => Self::Box {
+                center: pose,
+                half_extents: half,
+            },
+        }
+    }
+}
+
+/// One body of a robot placed in the world.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlacedBody {
+    /// Which body.
+    pub body: Body,
+    /// Its world shape (links grown by the link margin; the nozzle sphere has the nozzle
+    /// radius and is checked against the workpiece only, without clearance).
+    pub shape: BodyShape,
+    /// Whether the body is checked against the floor (everything above link 1).
+    pub floor_checked: bool,
+}
+
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct BodyDef {
     pub(crate) body: Body,
@@ -462,6 +508,58 @@ impl Scene {
         self.part.as_ref().is_some_and(|p| p.closed)
     }
 
+    /// Every body of `robot` at `joints` in the world, in check order, then the nozzle sphere.
+    ///
+    /// # Panics
+    /// When `robot` is not a robot of this scene.
+    #[must_use]
+    pub fn placed_bodies(&self, robot: RobotIndex, joints: &Joints) -> Vec<PlacedBody> {
+        let entry = &self.robots[robot.get()];
+        let placed = entry.place(joints);
+        let mut out: Vec<PlacedBody> = placed
+            .prims
+            .iter()
+            .zip(&entry.bodies)
+            .map(|((p, _), b)| PlacedBody {
+                body: b.body,
+                shape: (*p).into(),
+                floor_checked: b.chain > 2,
+            })
+            .collect();
+        if let (Some(c), Some((_, r))) = (placed.nozzle, entry.nozzle) {
+            out.push(PlacedBody {
+                body: Body::Nozzle,
+                shape: BodyShape::Capsule {
+                    a: c,
+                    b: c,
+                    radius: r,
+                },
+                floor_checked: false,
+            });
+        }
+        out
+    }
+
+    /// The self-collision pairs checked for `robot`, as indices into
+    /// [`Scene::placed_bodies`].
+    ///
+    /// # Panics
+    /// When `robot` is not a robot of this scene.
+    #[must_use]
+    pub fn self_pairs(&self, robot: RobotIndex) -> Vec<(usize, usize)> {
+        self.robots[robot.get()]
+            .self_pairs
+            .iter()
+            .map(|&(a, b)| (usize::from(a), usize::from(b)))
+            .collect()
+    }
+
+    /// The table's world shape, if the holder has a valid size.
+    #[must_use]
+    pub fn table_shape(&self) -> Option<BodyShape> {
+        self.table.map(|(p, _)| p.into())
+    }
+
     /// Check `robot` at `joints`, every other robot waiting at its home pose.
     ///
     /// # Panics
@@ -740,8 +838,9 @@ impl Part {
             return false;
         }
         let mut hit = false;
+        let axes = CapsuleAxes::new(prim, t);
         self.bvh.traverse(|node| {
-            if !node.aabb().intersects(grown) {
+            if !node.aabb().intersects(grown) || axes.separates(node) {
                 return parry3d_f64::partitioning::TraversalAction::Prune;
             }
             if let Some(leaf) = node.leaf_data() {
@@ -797,6 +896,60 @@ impl Part {
     }
 }
 
+/// The separating axes between a capsule and an axis-aligned box besides the box axes: the
+/// cross products of the segment direction with the box axes (the segment projects to a point
+/// on each, the capsule to an interval of its radius).
+struct CapsuleAxes {
+    /// Unnormalised axes, their lengths, and the segment point's projection on each.
+    axes: [(Vector3, f64, f64); 3],
+    /// Radius plus threshold.
+    grow: f64,
+    active: bool,
+}
+
+impl CapsuleAxes {
+    #[inline]
+    fn new(prim: &Prim, t: f64) -> Self {
+        match *prim {
+            Prim::Capsule { a, b, r } => {
+                let d = b - a;
+                let ns = [
+                    Vector3::new(0.0, d.z, -d.y),
+                    Vector3::new(-d.z, 0.0, d.x),
+                    Vector3::new(d.y, -d.x, 0.0),
+                ];
+                let axes = ns.map(|n| (n, n.norm(), n.dot(&a.coords)));
+                Self {
+                    axes,
+                    grow: r + t,
+                    active: d.norm_squared() > 1e-12,
+                }
+            }
+            Prim::Box { .. } => Self {
+                axes: [(Vector3::zeros(), 0.0, 0.0); 3],
+                grow: 0.0,
+                active: false,
+            },
+        }
+    }
+
+    /// `true` when one of the axes separates the capsule from the node's box by more than the
+    /// threshold (exact reject).
+    #[inline]
+    fn separates(&self, node: &parry3d_f64::partitioning::BvhNode) -> bool {
+        if !self.active {
+            return false;
+        }
+        let (mins, maxs) = (node.mins(), node.maxs());
+        let c = (mins.coords + maxs.coords) * 0.5;
+        let h = (maxs.coords - mins.coords) * 0.5;
+        self.axes.iter().any(|(n, len, pa)| {
+            let box_r = h.x * n.x.abs() + h.y * n.y.abs() + h.z * n.z.abs();
+            (pa - n.dot(&c)).abs() > box_r + self.grow * len
+        })
+    }
+}
+
 fn aabb_distance(a: &Aabb, b: &Aabb) -> f64 {
     let d = (a.mins - b.maxs)
         .sup(&(b.mins - a.maxs))
@@ -828,4 +981,87 @@ fn is_closed(mesh: &TriMesh) -> bool {
         i = j;
     }
     !edges.is_empty()
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "tests")]
+    use super::*;
+    use crate::geometry::prim_triangle_distance;
+    use rosi_shapes::{generate, ShapeKind, ShapeOptions};
+
+    /// The BVH queries agree with brute force over every triangle.
+    #[test]
+    fn part_queries_match_brute_force() {
+        let mesh = generate(
+            ShapeKind::Torus,
+            &ShapeOptions::default().with_target_triangles(2000),
+        );
+        let part = Part::new(&mesh).unwrap();
+        assert!(part.closed);
+        let mut seed = 3u64;
+        let mut u = || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let ext = part.aabb.maxs - part.aabb.mins;
+        let mut pt = || {
+            Point3::new(
+                part.aabb.mins.x - 0.2 * ext.x + 1.4 * ext.x * u(),
+                part.aabb.mins.y - 0.2 * ext.y + 1.4 * ext.y * u(),
+                part.aabb.mins.z - 0.2 * ext.z + 1.4 * ext.z * u(),
+            )
+        };
+        let (mut hits, mut inside) = (0, 0);
+        for k in 0..300 {
+            let a = pt();
+            let b = if k % 3 == 0 { a } else { a + (pt() - a) * 0.2 };
+            let prim = if k % 5 == 0 {
+                Prim::Box {
+                    pose: Pose::from_parts(
+                        Translation3::from(a.coords),
+                        UnitQuaternion::from_euler_angles(0.3, 0.2, 0.1 * f64::from(k)),
+                    ),
+                    half: Vector3::new(0.01, 0.02, 0.015),
+                }
+            } else {
+                Prim::Capsule { a, b, r: 0.01 }
+            };
+            let t = 0.01;
+            let bb = prim.aabb(0.0);
+            let brute_d = part
+                .tris
+                .iter()
+                .map(|tri| prim_triangle_distance(&prim, tri))
+                .fold(f64::MAX, f64::min);
+            let is_in = part.contains_point(&prim.inner_point());
+            let expect = brute_d < t || is_in;
+            assert_eq!(
+                part.closer_than(&prim, &bb, &bb.loosened(t), t),
+                expect,
+                "{prim:?}"
+            );
+            let d = part.distance(&prim, &bb, f64::MAX);
+            if is_in {
+                assert_eq!(d, 0.0);
+            } else {
+                assert!((d - brute_d).abs() < 1e-12, "{d} {brute_d}");
+            }
+            hits += usize::from(expect);
+            inside += usize::from(is_in && brute_d >= t);
+        }
+        // Both branches are exercised.
+        assert!(hits > 20 && inside >= 3, "{hits} {inside}");
+    }
+
+    #[test]
+    fn containment_of_a_cube() {
+        let mesh = generate(ShapeKind::Cube, &ShapeOptions::default());
+        let part = Part::new(&mesh).unwrap();
+        let c = nalgebra::center(&part.aabb.mins, &part.aabb.maxs);
+        assert!(part.contains_point(&c));
+        assert!(!part.contains_point(&(part.aabb.maxs + Vector3::repeat(0.01))));
+    }
 }
