@@ -25,11 +25,17 @@ pub struct SimulationOptions {
     pub step_fraction: f64,
     /// Largest sample spacing on the surface, as a fraction of the footprint scale: faces with a
     /// longer edge are split into k² equal sub-triangles whose centroids are the samples.
-    /// Default 0.25.
+    /// Default 0.5 (σ/2: a Gaussian is then sampled at ≥ 4 points per ±σ, and ripple of the
+    /// usual spacings, period ≥ 2σ, at ≥ 4 points per period).
     pub sample_fraction: f64,
-    /// Ray-cast every contribution against the part (the part shadows its own far side; default
+    /// Ray-cast contributions against the part (the part shadows its own far side; default
     /// true).
     pub occlusion: bool,
+    /// Visibility of a sample is re-tested only after the gun has moved this fraction of the
+    /// footprint scale since the sample's last test (visibility depends on the gun position
+    /// only); shadow edges are resolved to that much gun travel. Default 1.0 (σ); 0 tests every
+    /// sub-step.
+    pub visibility_fraction: f64,
     /// Start offset of occlusion rays along the sample's normal, and hit tolerance, metres
     /// (default 1e-6).
     pub occlusion_eps: f64,
@@ -39,8 +45,9 @@ impl Default for SimulationOptions {
     fn default() -> Self {
         Self {
             step_fraction: 0.25,
-            sample_fraction: 0.25,
+            sample_fraction: 0.5,
             occlusion: true,
+            visibility_fraction: 1.0,
             occlusion_eps: 1e-6,
         }
     }
@@ -61,6 +68,12 @@ impl SimulationOptions {
                     "simulation {name} must be in (0, 2], got {v}"
                 )));
             }
+        }
+        if !(self.visibility_fraction.is_finite() && self.visibility_fraction >= 0.0) {
+            return Err(CoatError::Invalid(format!(
+                "simulation visibility_fraction must be finite and ≥ 0, got {}",
+                self.visibility_fraction
+            )));
         }
         if !(self.occlusion_eps.is_finite() && self.occlusion_eps >= 0.0) {
             return Err(CoatError::Invalid(format!(
@@ -224,6 +237,81 @@ fn any_perpendicular(d: &Vector3) -> Vector3 {
     p / p.norm()
 }
 
+/// Consecutive events bounded together for culling: positions within `radius` of `centre`,
+/// axes within `spread` (rad) of `axis`.
+#[derive(Clone, Debug)]
+struct EventChunk {
+    range: std::ops::Range<usize>,
+    centre: Point3,
+    radius: f64,
+    axis: Vector3,
+    spread: f64,
+}
+
+/// Events per culling chunk.
+const CHUNK: usize = 16;
+
+impl EventChunk {
+    /// Whether a point may lie inside the cone (half-angle `half_angle`, range `z_max`) of any
+    /// event of the chunk (conservative).
+    #[inline]
+    fn may_reach(&self, p: &Point3, half_angle: f64, z_max: f64) -> bool {
+        let w = p - self.centre;
+        let d2 = w.norm_squared();
+        if d2 <= self.radius * self.radius {
+            return true;
+        }
+        let d = d2.sqrt();
+        let z = w.dot(&self.axis);
+        if z > z_max + self.radius {
+            return false;
+        }
+        let ang = (z / d).clamp(-1.0, 1.0).acos();
+        ang <= half_angle + self.spread + (self.radius / d).asin()
+    }
+}
+
+fn event_chunks(events: &[GunEvent]) -> Vec<EventChunk> {
+    let mut out = Vec::with_capacity(events.len().div_ceil(CHUNK));
+    let mut s = 0;
+    while s < events.len() {
+        let e = (s + CHUNK).min(events.len());
+        let k = (e - s) as f64;
+        let centre = Point3::from(
+            events[s..e]
+                .iter()
+                .fold(Vector3::zeros(), |a, ev| a + ev.state.pos.coords)
+                / k,
+        );
+        let radius = events[s..e]
+            .iter()
+            .map(|ev| (ev.state.pos - centre).norm())
+            .fold(0.0, f64::max);
+        let sum = events[s..e]
+            .iter()
+            .fold(Vector3::zeros(), |a, ev| a + ev.state.dir);
+        let (axis, spread) = match sum.try_normalize(1e-9) {
+            Some(a) => (
+                a,
+                events[s..e]
+                    .iter()
+                    .map(|ev| ev.state.dir.dot(&a).clamp(-1.0, 1.0).acos())
+                    .fold(0.0, f64::max),
+            ),
+            None => (Vector3::z(), std::f64::consts::PI),
+        };
+        out.push(EventChunk {
+            range: s..e,
+            centre,
+            radius,
+            axis,
+            spread: spread + 1e-9,
+        });
+        s = e;
+    }
+    out
+}
+
 /// Cut the tool-on intervals of `traj` into sub-steps of at most `step` metres of TCP travel
 /// (and of axis sweep at distance `standoff`).
 ///
@@ -331,6 +419,10 @@ pub fn simulate_events(
     let ev = SourceEval::new(source);
     let smp = &scene.samples;
     let eps = opts.occlusion_eps;
+    let vis_step2 = (opts.visibility_fraction * source.footprint.scale()).powi(2);
+    let half_angle = (source.footprint.support_radius() / source.standoff).atan();
+    let z_max = source.max_range * source.standoff;
+    let chunks = event_chunks(events);
     let values: Vec<f64> = (0..smp.len())
         .into_par_iter()
         .with_min_len(64)
@@ -340,15 +432,32 @@ pub fn simulate_events(
             let start = p + n * eps;
             let face = smp.faces[i].0;
             let mut acc = 0.0;
-            for e in events {
-                let r = ev.rate(&e.state, p, n);
-                if r > 0.0 {
-                    if opts.occlusion
-                        && scene
-                            .bvh
-                            .segment_hits(&start, &e.state.pos, Some(face), eps)
-                    {
+            // The gun position of the last visibility test and its answer.
+            let mut tested: Option<(Point3, bool)> = None;
+            for c in &chunks {
+                if !c.may_reach(p, half_angle, z_max) {
+                    continue;
+                }
+                for e in &events[c.range.clone()] {
+                    let r = ev.rate(&e.state, p, n);
+                    if r <= 0.0 {
                         continue;
+                    }
+                    if opts.occlusion {
+                        let visible = match tested {
+                            Some((q, v)) if (e.state.pos - q).norm_squared() <= vis_step2 => v,
+                            _ => {
+                                let v =
+                                    !scene
+                                        .bvh
+                                        .segment_hits(&start, &e.state.pos, Some(face), eps);
+                                tested = Some((e.state.pos, v));
+                                v
+                            }
+                        };
+                        if !visible {
+                            continue;
+                        }
                     }
                     acc += r * e.dt;
                 }
