@@ -76,7 +76,7 @@ def ours(binary, segs, runs, options):
     os.unlink(path)
     assert len(seen) == len(segs), "ours: not every segment visited"
     assert abs(travel - res["length"]) < 1e-6 * max(1.0, travel), (travel, res["length"])
-    return travel, res["median_s"], res["optimal"]
+    return travel, res["median_s"], res.get("cpu_median_s"), res["optimal"]
 
 
 def lkh_problem(segs):
@@ -149,12 +149,12 @@ def main():
             cache = json.load(f)
     print(
         f"{'N':>6} {'seed':>4} {'ours m':>10} {'LKH m':>10} {'ours/LKH':>9} "
-        f"{'ours s':>9} {'LKH s':>9}  note"
+        f"{'ours s':>9} {'ours cpu':>9} {'LKH s':>9}  note"
     )
     for n in [int(s) for s in a.sizes.split(",")]:
         for seed in range(1, a.seeds + 1):
             segs = instance(n, seed)
-            lo, to, opt = ours(a.binary, segs, a.runs, json.loads(a.ours_options))
+            lo, to, tc, opt = ours(a.binary, segs, a.runs, json.loads(a.ours_options))
             extra = "CANDIDATE_SET_TYPE = POPMUSIC\n" if n > a.lkh_popmusic_above else ""
             key = f"{n}-{seed}-{a.lkh_runs}-{a.lkh_max_trials}-{extra.strip()}"
             if a.lkh_cache and key in cache:
@@ -168,7 +168,7 @@ def main():
             note = "ours exact" if opt else ""
             print(
                 f"{n:>6} {seed:>4} {lo:>10.4f} {ll:>10.4f} {lo / ll:>9.4f} "
-                f"{to:>9.4f} {tl:>9.3f}  {note}",
+                f"{to:>9.4f} {tc if tc is not None else float('nan'):>9.4f} {tl:>9.3f}  {note}",
                 flush=True,
             )
 

@@ -112,13 +112,21 @@ pub struct OrderOptions {
     /// Candidate neighbours per endpoint for the local search. Default 10.
     pub neighbours: usize,
     /// Longest chain of 2-opt flips in one Lin–Kernighan-style step (1 = plain 2-opt).
-    /// Default 10.
+    /// Default 3.
     pub lk_depth: usize,
+    /// Kick shape: 0 swaps two runs cut next to three spatially near items; `k > 0` swaps two
+    /// adjacent random runs of 1..=k items each. Default 0.
+    pub kick_span: usize,
+    /// Longest run of tour positions one move may reverse or shift: the tour is an array, so
+    /// a move costs O(run); longer moves are skipped. Default no limit (limits cost much
+    /// quality: the moves that matter are often long).
+    pub max_run: usize,
     /// Iterated-local-search kicks per item. Default 8.
     pub kicks_per_item: usize,
     /// Lower bound on the kicks overall (small instances). Default 256.
     pub min_kicks: usize,
-    /// Upper bound on the kicks overall. Default 40 000.
+    /// Upper bound on the kicks overall. Default 4000 (a kick costs O(n) array work, so this
+    /// bounds large instances: about 2 s at 5000 items).
     pub max_kicks: usize,
     /// Seed of the kick positions. Default 0x5eed.
     pub seed: u64,
@@ -131,10 +139,12 @@ impl Default for OrderOptions {
             exact_max_items: 10,
             exact_max_work: 150_000_000,
             neighbours: 10,
-            lk_depth: 10,
+            lk_depth: 3,
+            kick_span: 0,
+            max_run: usize::MAX,
             kicks_per_item: 8,
             min_kicks: 256,
-            max_kicks: 40_000,
+            max_kicks: 4_000,
             seed: 0x5eed,
         }
     }

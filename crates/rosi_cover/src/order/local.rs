@@ -50,6 +50,10 @@ struct Search<'p, 'a, C> {
     len: f64,
     /// Longest chain of 2-opt flips in one Lin–Kernighan step.
     lk_depth: usize,
+    /// Kick run length (0: spatial kicks).
+    kick_span: usize,
+    /// Longest run of positions a move may reverse or shift (array moves cost O(run)).
+    max_run: isize,
 }
 
 /// Runs the heuristic; returns the chosen global alternatives in tour order.
@@ -75,6 +79,8 @@ pub(super) fn solve<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOptions) -> V
         recording: false,
         len: 0.0,
         lk_depth: opts.lk_depth.max(1),
+        kick_span: opts.kick_span,
+        max_run: opts.max_run.clamp(1, isize::MAX as usize) as isize,
     };
     s.construct();
     for k in 0..n {
@@ -115,6 +121,8 @@ pub(super) fn construct_only<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOpti
         recording: false,
         len: 0.0,
         lk_depth: opts.lk_depth.max(1),
+        kick_span: opts.kick_span,
+        max_run: opts.max_run.clamp(1, isize::MAX as usize) as isize,
     };
     s.construct();
     s.tour.iter().map(|&it| s.alt[it as usize]).collect()
@@ -408,7 +416,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
                         }
                         (iu.min(j) - 1, iu.max(j) - 1, self.x(j - 1))
                     };
-                    if lo >= hi || gstar - self.link(u, v) <= EPS {
+                    if lo >= hi || hi - lo > self.max_run || gstar - self.link(u, v) <= EPS {
                         continue;
                     }
                     let gain = self.edge(lo) + self.edge(hi)
@@ -500,7 +508,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
                             (false, false) => (j - 1, false),
                             (false, true) => (j, true),
                         };
-                        if (s - 1..=e).contains(&jj) {
+                        if (s - 1..=e).contains(&jj) || (jj - s).abs() > self.max_run {
                             continue;
                         }
                         let (xj, yj) = (self.x(jj), self.y(jj + 1));
@@ -542,7 +550,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
                     } else {
                         continue;
                     };
-                    if (i - 1..=i).contains(&jj) {
+                    if (i - 1..=i).contains(&jj) || (jj - i).abs() > self.max_run {
                         continue;
                     }
                     let (xj, yj) = (self.x(jj), self.y(jj + 1));
@@ -590,38 +598,50 @@ impl<C: TravelCost> Search<'_, '_, C> {
         true
     }
 
+    /// Three cut positions `p1 < p2 < p3` for a segment swap: either three spatially near items
+    /// (`kick_span == 0`) or two random runs of at most `kick_span` items each.
+    fn kick_points(&self, rng: &mut Rng) -> Option<[isize; 3]> {
+        let p = self.p;
+        let n = p.n_items();
+        if self.kick_span > 0 {
+            let p1 = rng.below(n) as isize - 1;
+            let p2 = p1 + 1 + rng.below(self.kick_span) as isize;
+            let p3 = p2 + 1 + rng.below(self.kick_span) as isize;
+            return (p3 < self.n).then_some([p1, p2, p3]);
+        }
+        let a = rng.below(n) as u32;
+        let near = |it: u32, rng: &mut Rng| -> Option<u32> {
+            let i = self.pos[it as usize] as isize;
+            let u = if rng.next() & 1 == 0 {
+                self.x(i)
+            } else {
+                self.y(i)
+            };
+            let l = self.nb.of(u);
+            if l.is_empty() {
+                return None;
+            }
+            Some(p.pt_item[l[rng.below(l.len())] as usize])
+        };
+        let b = near(a, rng)?;
+        let c = near(if rng.next() & 1 == 0 { a } else { b }, rng)?;
+        let mut q = [
+            self.pos[a as usize] as isize,
+            self.pos[b as usize] as isize,
+            self.pos[c as usize] as isize,
+        ];
+        q.sort_unstable();
+        (q[0] < q[1] && q[1] < q[2] && q[2] - q[0] <= self.max_run).then_some(q)
+    }
+
     /// Iterated local search: segment swap between three spatially near items, repair, keep if
     /// shorter, else undo.
     fn iterate(&mut self, kicks: usize, seed: u64) {
         let mut rng = Rng(seed);
-        let p = self.p;
         for _ in 0..kicks {
-            let a = rng.below(p.n_items()) as u32;
-            let near = |s: &Self, it: u32, rng: &mut Rng| -> Option<u32> {
-                let i = s.pos[it as usize] as isize;
-                let u = if rng.next() & 1 == 0 { s.x(i) } else { s.y(i) };
-                let l = s.nb.of(u);
-                if l.is_empty() {
-                    return None;
-                }
-                Some(p.pt_item[l[rng.below(l.len())] as usize])
-            };
-            let Some(b) = near(self, a, &mut rng) else {
+            let Some([p1, p2, p3]) = self.kick_points(&mut rng) else {
                 continue;
             };
-            let Some(c) = near(self, if rng.next() & 1 == 0 { a } else { b }, &mut rng) else {
-                continue;
-            };
-            let mut q = [
-                self.pos[a as usize] as isize,
-                self.pos[b as usize] as isize,
-                self.pos[c as usize] as isize,
-            ];
-            q.sort_unstable();
-            let [p1, p2, p3] = q;
-            if p1 == p2 || p2 == p3 {
-                continue;
-            }
             let delta = self.link(self.x(p1), self.y(p2 + 1))
                 + self.link(self.x(p3), self.y(p1 + 1))
                 + self.link(self.x(p2), self.y(p3 + 1))
