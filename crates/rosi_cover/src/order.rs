@@ -114,16 +114,17 @@ pub struct OrderOptions {
     /// Longest chain of 2-opt flips in one Lin–Kernighan-style step (1 = plain 2-opt).
     /// Default 3.
     pub lk_depth: usize,
-    /// Kick shape: 0 swaps two runs cut next to three spatially near items; `k > 0` swaps two
-    /// adjacent random runs of 1..=k items each. Default 0.
+    /// Kick shape: a kick swaps two runs cut next to three spatially near items; with `k > 0`,
+    /// half the kicks (at random) instead swap two adjacent random runs of 1..=k items each.
+    /// Default 10.
     pub kick_span: usize,
     /// Longest run of tour positions one move may reverse or shift: the tour is an array, so
     /// a move costs O(run); longer moves are skipped. Default no limit (limits cost much
     /// quality: the moves that matter are often long).
     pub max_run: usize,
-    /// Iterated-local-search kicks per item. Default 8.
+    /// Iterated-local-search kicks per item. Default 4.
     pub kicks_per_item: usize,
-    /// Lower bound on the kicks overall (small instances). Default 256.
+    /// Lower bound on the kicks overall (small instances). Default 2000.
     pub min_kicks: usize,
     /// Upper bound on the kicks overall. Default 4000 (a kick costs O(n) array work, so this
     /// bounds large instances: about 2 s at 5000 items).
@@ -140,10 +141,10 @@ impl Default for OrderOptions {
             exact_max_work: 150_000_000,
             neighbours: 10,
             lk_depth: 3,
-            kick_span: 0,
+            kick_span: 10,
             max_run: usize::MAX,
-            kicks_per_item: 8,
-            min_kicks: 256,
+            kicks_per_item: 4,
+            min_kicks: 2000,
             max_kicks: 4_000,
             seed: 0x5eed,
         }

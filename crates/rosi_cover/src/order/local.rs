@@ -598,12 +598,13 @@ impl<C: TravelCost> Search<'_, '_, C> {
         true
     }
 
-    /// Three cut positions `p1 < p2 < p3` for a segment swap: either three spatially near items
-    /// (`kick_span == 0`) or two random runs of at most `kick_span` items each.
+    /// Three cut positions `p1 < p2 < p3` for a segment swap: three spatially near items, or
+    /// (with `kick_span > 0`, every other kick at random) two adjacent random runs of at most
+    /// `kick_span` items each.
     fn kick_points(&self, rng: &mut Rng) -> Option<[isize; 3]> {
         let p = self.p;
         let n = p.n_items();
-        if self.kick_span > 0 {
+        if self.kick_span > 0 && rng.next() & 1 == 0 {
             let p1 = rng.below(n) as isize - 1;
             let p2 = p1 + 1 + rng.below(self.kick_span) as isize;
             let p3 = p2 + 1 + rng.below(self.kick_span) as isize;
