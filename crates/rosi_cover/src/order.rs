@@ -13,14 +13,20 @@
 //! - up to [`OrderOptions::exact_max_items`] items, an exact dynamic programme over subsets ×
 //!   alternatives (Held & Karp, "A dynamic programming approach to sequencing problems", 1962);
 //! - above that, a nearest-neighbour construction over k-nearest-neighbour lists (kd-tree),
-//!   then local search with 2-opt and Or-opt moves (chains of up to three items, inserted either
-//!   way round) restricted to the neighbour lists, per-item re-selection of the alternative, and
-//!   "don't look bits" (a work queue of items whose surroundings changed), as in Bentley, "Fast
-//!   algorithms for geometric traveling salesman problems" (1992); then an iterated local search
-//!   (Johnson & McGeoch, "The traveling salesman problem: a case study in local optimization",
-//!   1997): a segment-swap kick ("double bridge") between spatially near items, local repair,
-//!   kept only when the tour got shorter. The budget is a count of kicks, never wall-clock time,
-//!   so the same input always gives the same tour.
+//!   then local search restricted to the neighbour lists: Lin–Kernighan-style chains of 2-opt
+//!   flips (depth [`OrderOptions::lk_depth`], best flip per level), Or-opt (chains of up to three
+//!   items, inserted either way round; a single item may change its alternative where it
+//!   lands), per-item re-selection of the alternative, and "don't look bits" (a work queue of
+//!   items whose surroundings changed), as in Bentley, "Fast algorithms for geometric traveling
+//!   salesman problems" (1992); then an iterated local search (Johnson & McGeoch, "The traveling
+//!   salesman problem: a case study in local optimization", 1997): a segment-swap kick ("double
+//!   bridge", cut next to spatially near items or inside a short stretch of the tour), local
+//!   repair, kept only when the tour got shorter, undone otherwise. The budget is a count of
+//!   kicks, never wall-clock time, so the same input always gives the same tour.
+//!
+//! The tour is kept in an array, so a flip costs O(length of the reversed run); with the start
+//! fixed at one end the shorter side cannot be chosen. That makes kicks O(n) on large instances
+//! and is why [`OrderOptions::max_kicks`] caps them.
 //!
 //! 2-opt and reversed Or-opt insertions reverse a run of items, so they need every alternative to
 //! have a reversed twin (entry and exit swapped) and a symmetric cost; otherwise only forward
