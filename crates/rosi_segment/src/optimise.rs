@@ -2,7 +2,7 @@
 
 use std::collections::{BTreeMap, VecDeque};
 
-use rosi_core::mesh::{Topology, TriMesh};
+use rosi_core::mesh::TriMesh;
 use rosi_core::{FaceId, PatchId, VertexId, Warnings};
 
 use crate::frame::{mean_normal, patch_frame, PatchFrame};
@@ -147,39 +147,76 @@ struct Boundary {
     euler: i64,
 }
 
-fn boundary(mesh: &TriMesh, faces: &[FaceId], map: &mut [u32]) -> Boundary {
-    let mut local_to_global: Vec<VertexId> = Vec::new();
-    let mut local_faces: Vec<[VertexId; 3]> = Vec::with_capacity(faces.len());
+/// The boundary of the patch made of `faces` (all labelled `label`), from the mesh's
+/// topology: border half-edges (an edge with no other face of the label) traced into loops in
+/// the faces' winding; `χ = V − E + F` with `E = (3F + B) / 2` (B border edges).
+fn boundary(
+    ctx: &Context<'_>,
+    labels: &Labels,
+    label: u32,
+    faces: &[FaceId],
+    map: &mut [u32],
+) -> Boundary {
+    let mesh = ctx.mesh;
+    let mut vertices: Vec<VertexId> = Vec::new();
+    // Border half-edges (from, to) in face winding.
+    let mut half: Vec<(VertexId, VertexId)> = Vec::new();
     for &f in faces {
-        let fv = mesh.face(f).map(|v| {
-            let slot = &mut map[v.idx()];
-            if *slot == u32::MAX {
-                *slot = u32::try_from(local_to_global.len()).unwrap_or(u32::MAX);
-                local_to_global.push(v);
+        let fv = mesh.face(f);
+        for v in fv {
+            if map[v.idx()] == u32::MAX {
+                map[v.idx()] = 0;
+                vertices.push(v);
             }
-            VertexId(*slot)
-        });
-        local_faces.push(fv);
+        }
+        for (i, e) in ctx.topo.face_edges(f).iter().enumerate() {
+            let inner = ctx
+                .topo
+                .edge_faces(*e)
+                .iter()
+                .any(|&g| g != f && labels.face[g.idx()] == Some(label));
+            if !inner {
+                half.push((fv[i], fv[(i + 1) % 3]));
+            }
+        }
     }
-    for v in &local_to_global {
+    // Sorted by their start vertex, so the half-edges leaving a vertex are found by search.
+    half.sort_unstable();
+    let mut used = vec![false; half.len()];
+    let mut loops: Vec<Vec<VertexId>> = Vec::new();
+    for start in 0..half.len() {
+        if used[start] {
+            continue;
+        }
+        let mut lp = Vec::new();
+        let mut cur = start;
+        loop {
+            used[cur] = true;
+            let (a, b) = half[cur];
+            lp.push(a);
+            // The next unused half-edge leaving b.
+            let from = half.partition_point(|h| h.0 < b);
+            let next = (from..half.len())
+                .take_while(|&k| half[k].0 == b)
+                .find(|&k| !used[k]);
+            match next {
+                Some(k) => cur = k,
+                None => break,
+            }
+        }
+        loops.push(lp);
+    }
+    for v in &vertices {
         map[v.idx()] = u32::MAX;
     }
-    let positions = local_to_global.iter().map(|&v| *mesh.position(v)).collect();
-    let sub = TriMesh::new_unchecked(positions, local_faces);
-    let topo = Topology::build(&sub);
-    let loops = topo
-        .boundary_loops()
-        .into_iter()
-        .map(|l| {
-            l.vertices
-                .iter()
-                .map(|v| local_to_global[v.idx()])
-                .collect()
-        })
-        .collect();
     let to_i64 = |n: usize| i64::try_from(n).unwrap_or(i64::MAX);
-    let euler = to_i64(local_to_global.len()) - to_i64(topo.edge_count()) + to_i64(faces.len());
+    let edges = (3 * faces.len() + half.len()) / 2;
+    let euler = to_i64(vertices.len()) - to_i64(edges) + to_i64(faces.len());
     Boundary { loops, euler }
+}
+
+fn label_u32(l: usize) -> u32 {
+    u32::try_from(l).unwrap_or(u32::MAX)
 }
 
 /// Whether a patch is a topological disc (one boundary loop, Euler characteristic 1).
@@ -275,14 +312,22 @@ pub(crate) fn split_holes(
     let tol = opts.monotone_tolerance.max(2.0 * mean_edge_length(mesh));
     let mut map = vec![u32::MAX; mesh.vertex_count()];
     split_components(ctx, labels);
+    // Per label: found to be a sliceable disc, or cutting it changed nothing (either stays so:
+    // only labels that are cut get new faces or lose faces).
+    let mut settled: Vec<bool> = Vec::new();
+    // Per label, once settled: 0 a sliceable disc, 1 not a disc, 2 a disc not monotone.
+    let mut verdict: Vec<u8> = Vec::new();
     for _round in 0..opts.max_split_rounds {
         let mem = members(labels);
+        settled.resize(mem.len(), false);
+        verdict.resize(mem.len(), 0);
         let mut changed = false;
         for (l, faces) in mem.iter().enumerate() {
-            if faces.is_empty() {
+            if faces.is_empty() || settled[l] {
                 continue;
             }
-            let b = boundary(mesh, faces, &mut map);
+            settled[l] = true;
+            let b = boundary(ctx, labels, label_u32(l), faces, &mut map);
             let reference = labels.reference[l];
             let Some(frame) = patch_frame(mesh, faces, &reference) else {
                 continue;
@@ -292,6 +337,13 @@ pub(crate) fn split_holes(
                 monotone_cuts(mesh, &b.loops[0], &frame, tol)
             } else {
                 Vec::new()
+            };
+            verdict[l] = if !disc {
+                1
+            } else if cuts.is_empty() {
+                0
+            } else {
+                2
             };
             if disc && cuts.is_empty() {
                 continue;
@@ -350,6 +402,7 @@ pub(crate) fn split_holes(
                 }
             }
             changed = true;
+            settled[l] = false;
             let mut new_label: BTreeMap<usize, u32> = BTreeMap::new();
             for (&f, &band) in faces.iter().zip(&bands) {
                 if band == bands[0] {
@@ -367,23 +420,29 @@ pub(crate) fn split_holes(
         }
     }
     let mem = members(labels);
-    let left = mem
-        .iter()
-        .filter(|fs| !fs.is_empty() && !is_disc(&boundary(mesh, fs, &mut map)))
-        .count();
-    let unsliceable = mem
-        .iter()
-        .enumerate()
-        .filter(|(l, fs)| {
-            if fs.is_empty() {
-                return false;
+    settled.resize(mem.len(), false);
+    let (mut left, mut unsliceable) = (0usize, 0usize);
+    for (l, fs) in mem.iter().enumerate() {
+        if fs.is_empty() {
+            continue;
+        }
+        if settled[l] {
+            match verdict[l] {
+                1 => left += 1,
+                2 => unsliceable += 1,
+                _ => {}
             }
-            let b = boundary(mesh, fs, &mut map);
-            is_disc(&b)
-                && patch_frame(mesh, fs, &labels.reference[*l])
-                    .is_some_and(|fr| !monotone_cuts(mesh, &b.loops[0], &fr, tol).is_empty())
-        })
-        .count();
+            continue;
+        }
+        let b = boundary(ctx, labels, label_u32(l), fs, &mut map);
+        if !is_disc(&b) {
+            left += 1;
+        } else if patch_frame(mesh, fs, &labels.reference[l])
+            .is_some_and(|fr| !monotone_cuts(mesh, &b.loops[0], &fr, tol).is_empty())
+        {
+            unsliceable += 1;
+        }
+    }
     if unsliceable > 0 {
         warnings.push(
             STAGE,
