@@ -60,8 +60,10 @@ fn random_joints(scene: &Scene, r: RobotIndex, n: usize, seed: u64) -> Vec<Joint
 fn bench(c: &mut Criterion) {
     let project = Project::default();
     let mesh = placed_demonstrator(&project, 20_000);
+    let t = std::time::Instant::now();
     let scene =
         Scene::new(&project, &mesh, &CollisionOptions::default()).expect("the default cell builds");
+    eprintln!("scene built in {:.3} s", t.elapsed().as_secs_f64());
     let mut g = c.benchmark_group("collision");
     g.sample_size(10)
         .warm_up_time(Duration::from_secs(1))

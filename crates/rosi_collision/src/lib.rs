@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod geometry;
+mod grid;
 mod motion;
 mod options;
 mod scene;

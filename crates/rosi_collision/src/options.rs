@@ -34,6 +34,11 @@ pub struct CollisionOptions {
     /// Height of the floor plane in the world (m), checked for every body above link 1;
     /// `None` disables it. Default `Some(0.0)`.
     pub floor_z_m: Option<f64>,
+    /// Node spacing of the signed distance grid around the workpiece that answers most
+    /// capsule–part tests without the BVH (m; exact either way, the grid only decides the
+    /// cases far enough from the clearance). `None` disables it. Default 30 mm (coarsened so
+    /// that the grid has at most about two million nodes).
+    pub distance_grid_m: Option<f64>,
 }
 
 impl Default for CollisionOptions {
@@ -45,6 +50,7 @@ impl Default for CollisionOptions {
             max_step_m: 0.005,
             self_collision: true,
             floor_z_m: Some(0.0),
+            distance_grid_m: Some(0.03),
         }
     }
 }
@@ -74,6 +80,11 @@ impl CollisionOptions {
         if let Some(z) = self.floor_z_m {
             if !z.is_finite() {
                 return Err(bad("floor_z_m", z));
+            }
+        }
+        if let Some(g) = self.distance_grid_m {
+            if !(g.is_finite() && g >= 0.001) {
+                return Err(bad("distance_grid_m", g));
             }
         }
         Ok(())

@@ -10,11 +10,16 @@ use rosi_core::mesh::TriMesh;
 use rosi_robot::{Joints, LinkId, LinkShape, RobotModel};
 
 use crate::geometry::{prim_triangle_closer_than, prims_closer_than, ray_triangle, Prim};
+use crate::grid::DistanceGrid;
 use crate::options::CollisionOptions;
 use crate::SceneError;
 
 /// The largest number of collision bodies of one robot (links plus tool solids).
 pub const MAX_BODIES: usize = 24;
+
+/// How far the distance grid reaches beyond the part's box (m); farther out the distance to the
+/// box bounds the distance to the part.
+const GRID_PAD_M: f64 = 0.35;
 
 /// Frame slots: 0 base, 1–6 links, 7 parallel rod, 8 `tool0`.
 const TOOL0_SLOT: u8 = 8;
@@ -216,6 +221,8 @@ pub(crate) struct Part {
     aabb: Aabb,
     /// Closed two-manifold: point containment by ray parity is meaningful.
     closed: bool,
+    /// Signed distance grid pre-test for capsules.
+    grid: Option<DistanceGrid>,
 }
 
 /// The collision scene of a cell: both robots' links and tools, the table, the floor and the
@@ -452,7 +459,7 @@ impl Scene {
             let p = solid_prim(&project.holder.solid());
             prim_finite(&p).then(|| (p, p.aabb(0.0)))
         };
-        let part = Part::new(workpiece_world);
+        let part = Part::new(workpiece_world, opts.distance_grid_m);
         Ok(Self {
             robots,
             table,
@@ -792,7 +799,7 @@ fn axis_reach(model: &RobotModel, bodies: &[BodyDef], nozzle: Option<Point3>) ->
 }
 
 impl Part {
-    fn new(mesh: &TriMesh) -> Option<Self> {
+    fn new(mesh: &TriMesh, grid_step: Option<f64>) -> Option<Self> {
         if mesh.is_empty() {
             return None;
         }
@@ -822,13 +829,45 @@ impl Part {
             .iter()
             .fold(Aabb::new_invalid(), |acc, b| acc.merged(b));
         let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves);
-        Some(Self {
+        let mut part = Self {
             tris,
             normals,
             bvh,
             aabb,
             closed: is_closed(mesh),
-        })
+            grid: None,
+        };
+        if let Some(step) = grid_step {
+            // Not more than about two million nodes, whatever the part size.
+            let ext = part.aabb.maxs - part.aabb.mins + Vector3::repeat(2.0 * GRID_PAD_M);
+            let step = step.max((ext.x * ext.y * ext.z / 2.0e6).cbrt());
+            let grid = DistanceGrid::build(&part.aabb, GRID_PAD_M, step, |p, cap| {
+                part.signed_distance(p, cap)
+            });
+            part.grid = Some(grid);
+        }
+        Some(part)
+    }
+
+    /// The distance from `p` to the mesh, negative inside a closed mesh; values beyond `cap`
+    /// may be returned as `cap`.
+    fn signed_distance(&self, p: &Point3, cap: f64) -> f64 {
+        let d = self
+            .bvh
+            .find_best(
+                cap,
+                |node, _| point_aabb_distance(&node.aabb(), p),
+                |leaf, _| {
+                    let [a, b, c] = &self.tris[leaf as usize];
+                    Some((crate::geometry::closest_point_on_triangle(p, a, b, c) - p).norm())
+                },
+            )
+            .map_or(cap, |(_, d)| d);
+        if self.closed && self.aabb.contains_local_point(p) && self.contains_point(p) {
+            -d
+        } else {
+            d
+        }
     }
 
     /// Whether `prim` (AABB `bb`, grown AABB `grown`) comes closer than `t` to the part.
@@ -836,6 +875,11 @@ impl Part {
     fn closer_than(&self, prim: &Prim, bb: &Aabb, grown: &Aabb, t: f64) -> bool {
         if !grown.intersects(&self.aabb) {
             return false;
+        }
+        if let (Some(grid), Prim::Capsule { a, b, r }) = (&self.grid, prim) {
+            if let Some(answer) = grid.classify_capsule(a, b, *r, t) {
+                return answer;
+            }
         }
         let mut hit = false;
         let axes = CapsuleAxes::new(prim, t);
@@ -950,6 +994,13 @@ impl CapsuleAxes {
     }
 }
 
+fn point_aabb_distance(a: &Aabb, p: &Point3) -> f64 {
+    (a.mins - p)
+        .sup(&(p - a.maxs))
+        .sup(&Vector3::zeros())
+        .norm()
+}
+
 fn aabb_distance(a: &Aabb, b: &Aabb) -> f64 {
     let d = (a.mins - b.maxs)
         .sup(&(b.mins - a.maxs))
@@ -997,7 +1048,8 @@ mod tests {
             ShapeKind::Torus,
             &ShapeOptions::default().with_target_triangles(2000),
         );
-        let part = Part::new(&mesh).unwrap();
+        let part = Part::new(&mesh, None).unwrap();
+        let gridded = Part::new(&mesh, Some(0.03)).unwrap();
         assert!(part.closed);
         let mut seed = 3u64;
         let mut u = || {
@@ -1043,6 +1095,11 @@ mod tests {
                 expect,
                 "{prim:?}"
             );
+            assert_eq!(
+                gridded.closer_than(&prim, &bb, &bb.loosened(t), t),
+                expect,
+                "{prim:?}"
+            );
             let d = part.distance(&prim, &bb, f64::MAX);
             if is_in {
                 assert_eq!(d, 0.0);
@@ -1056,10 +1113,47 @@ mod tests {
         assert!(hits > 20 && inside >= 3, "{hits} {inside}");
     }
 
+    /// The grid decides most capsules, and every decision is the exact answer.
+    #[test]
+    fn grid_decisions_are_exact() {
+        let mesh = generate(
+            ShapeKind::Demonstrator,
+            &ShapeOptions::default().with_target_triangles(3000),
+        );
+        let part = Part::new(&mesh, Some(0.03)).unwrap();
+        let exact_part = Part::new(&mesh, None).unwrap();
+        let grid = part.grid.as_ref().unwrap();
+        let mut seed = 11u64;
+        let mut u = || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let c = nalgebra::center(&part.aabb.mins, &part.aabb.maxs);
+        let (mut decided, mut hits) = (0, 0);
+        for _ in 0..400 {
+            let a = c + Vector3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 1.0;
+            let b = a + Vector3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 0.6;
+            let r = 0.05 + 0.2 * u();
+            let t = 0.01;
+            let prim = Prim::Capsule { a, b, r };
+            let bb = prim.aabb(0.0);
+            let exact = exact_part.closer_than(&prim, &bb, &bb.loosened(t), t);
+            if let Some(g) = grid.classify_capsule(&a, &b, r, t) {
+                assert_eq!(g, exact, "{prim:?}");
+                decided += 1;
+            }
+            hits += usize::from(exact);
+        }
+        assert!(decided > 300, "{decided}");
+        assert!(hits > 50 && hits < 350, "{hits}");
+    }
+
     #[test]
     fn containment_of_a_cube() {
         let mesh = generate(ShapeKind::Cube, &ShapeOptions::default());
-        let part = Part::new(&mesh).unwrap();
+        let part = Part::new(&mesh, None).unwrap();
         let c = nalgebra::center(&part.aabb.mins, &part.aabb.maxs);
         assert!(part.contains_point(&c));
         assert!(!part.contains_point(&(part.aabb.maxs + Vector3::repeat(0.01))));
