@@ -56,13 +56,14 @@ use rosi_robot::{ConfData, IkOptions, Joints};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+mod collision;
 mod plan;
 pub mod search;
 pub mod targets;
 pub mod testing;
 mod timing;
 
-pub use plan::{plan_cell, plan_robot, CellPlan};
+pub use plan::{plan_cell, plan_robot, plan_robots, schedule, CellPlan};
 
 /// Collision queries the configuration search asks. Implemented by the collision scene of
 /// `rosi_collision`; [`NoCollisions`] accepts everything; any

@@ -469,6 +469,20 @@ pub fn plan_cell(
     coll: &dyn CollisionCheck,
     opts: &MotionOptions,
 ) -> Result<CellPlan, MotionError> {
+    Ok(schedule(project, plan_robots(project, paths, coll, opts)?))
+}
+
+/// Plan every enabled robot (in `Project::robots` order) without scheduling them: each plan's
+/// times start at 0.
+///
+/// # Errors
+/// As [`plan_cell`].
+pub fn plan_robots(
+    project: &Project,
+    paths: &[TaskPath],
+    coll: &dyn CollisionCheck,
+    opts: &MotionOptions,
+) -> Result<Vec<RobotPlan>, MotionError> {
     for p in paths {
         if project.robot(&p.task).is_none() {
             return Err(MotionError::Task {
@@ -490,6 +504,13 @@ pub fn plan_cell(
         let path = paths.iter().find(|p| p.task == r.task).unwrap_or(&empty);
         robots.push(plan_robot(project, i, path, coll, opts)?);
     }
+    Ok(robots)
+}
+
+/// Sequence planned robots: the sprayer first, then the dryer, each waiting at home until the
+/// one before is home again; shifts the later robots' times and trajectories by their wait.
+#[must_use]
+pub fn schedule(project: &Project, mut robots: Vec<RobotPlan>) -> CellPlan {
     let process = |p: &RobotPlan| {
         project
             .task_settings(&p.task)
@@ -525,9 +546,9 @@ pub fn plan_cell(
         }
         t += r.duration;
     }
-    Ok(CellPlan {
+    CellPlan {
         robots,
         order,
         cycle_time: t,
-    })
+    }
 }

@@ -138,3 +138,23 @@ fn collision_predicate_steers_the_search() {
     }
     assert_eq!(plan.colliding, 0);
 }
+
+#[test]
+fn the_collision_scene_is_a_collision_check() {
+    use rosi_motion::CollisionCheck;
+    let project = Project::default();
+    let scene = rosi_collision::Scene::new(
+        &project,
+        &rosi_core::mesh::TriMesh::default(),
+        &Default::default(),
+    )
+    .unwrap();
+    let home = RobotModel::from_id(project.robots[0].model).home();
+    assert!(scene.pose_free(0, &home));
+    assert!(
+        !scene.pose_free(7, &home),
+        "unknown robot index counts as colliding"
+    );
+    let down = Joints::from_degrees([0.0, 60.0, 40.0, 0.0, 30.0, 0.0]);
+    assert!(!scene.motion_free(0, &[home, down]));
+}
