@@ -35,6 +35,10 @@ pub struct RemeshArgs {
         allow_negative_numbers = true
     )]
     pub feature_angle: f64,
+    /// Uniform target length: no shortening where the surface is curved (by default the
+    /// length shrinks, down to L/8, to keep within 0.05 % of the diagonal of the input).
+    #[arg(long)]
+    pub no_adaptive: bool,
     /// Do not repair the input first (weld, drop degenerate/duplicate faces, orient).
     #[arg(long)]
     pub no_repair: bool,
@@ -99,6 +103,7 @@ pub fn run_remesh(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         target_edge_length: args.edge_length.map(mm),
         iterations: args.iterations,
         feature_angle: deg(args.feature_angle),
+        adaptive: !args.no_adaptive,
         ..RemeshOptions::default()
     };
     let (out, report) = rosi_mesh_prep::remesh(&mesh, &opts, &mut warnings)

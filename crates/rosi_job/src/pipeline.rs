@@ -377,18 +377,20 @@ pub fn plan(
             loaded.description
         )));
     }
-    if project.prepare.remesh {
-        timer.missing(Stage::Remesh);
-    } else {
-        timer.run(Stage::Remesh, || {
-            Ok((
-                (),
+    let remesh_report = timer.run(Stage::Remesh, || {
+        if !project.prepare.remesh {
+            return Ok((
+                None,
                 StageStatus::Skipped {
                     reason: "switched off in the project (prepare.remesh)".into(),
                 },
-            ))
-        })?;
-    }
+            ));
+        }
+        let (m, r) = rosi_mesh_prep::remesh(&mesh, &remesh_options(project), &mut warnings)
+            .map_err(|e| JobError::Input(format!("{}: remesh: {e}", loaded.description)))?;
+        mesh = m;
+        Ok((Some(r), StageStatus::Done))
+    })?;
     let prepared_stats = MeshStats::compute(&mesh);
 
     let wobj = timer.run(Stage::Place, || {
@@ -473,6 +475,7 @@ pub fn plan(
         repair_report,
     );
     rep.reach = reach.iter().map(report::ReachFigures::from_reach).collect();
+    rep.remesh = remesh_report.as_ref().map(report::RemeshFigures::from_report);
     rep.segmentation = Some(report::SegmentFigures::from_segmentation(
         &segmentation,
         &world,
@@ -552,6 +555,22 @@ pub fn segment_options(project: &Project) -> rosi_segment::SegmentOptions {
         o.angle_tolerance = t.angle_tolerance;
     }
     o
+}
+
+/// Remesh options for `project`: target edge length a quarter of the smallest tool effect
+/// radius of the enabled tasks (1 % of the part's diagonal without tasks), defaults otherwise.
+#[must_use]
+pub fn remesh_options(project: &Project) -> rosi_mesh_prep::RemeshOptions {
+    let r = project
+        .tasks
+        .iter()
+        .filter(|t| t.enabled)
+        .map(|t| t.tool_radius)
+        .fold(f64::INFINITY, f64::min);
+    rosi_mesh_prep::RemeshOptions {
+        target_edge_length: r.is_finite().then_some(r / 4.0),
+        ..Default::default()
+    }
 }
 
 /// The centre of the work object's mesh in the world, for views.

@@ -356,6 +356,65 @@ impl PathFigures {
     }
 }
 
+/// What the remesh stage did.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RemeshFigures {
+    /// The target edge length L (mm).
+    pub target_edge_length_mm: f64,
+    /// The shortest target of the curvature-adaptive sizing (mm).
+    pub min_target_edge_length_mm: f64,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Edge splits, collapses and flips over all iterations.
+    pub splits: usize,
+    /// See `splits`.
+    pub collapses: usize,
+    /// See `splits`.
+    pub flips: usize,
+    /// Input edges kept as feature lines.
+    pub feature_edges: usize,
+    /// Input vertices kept fixed as corners.
+    pub corners: usize,
+    /// Largest distance of an output vertex from the input surface (mm).
+    pub max_vertex_distance_mm: f64,
+    /// Triangles before and after.
+    pub triangles: [usize; 2],
+    /// Largest vertex valence before and after.
+    pub valence_max: [u32; 2],
+    /// 5th percentile of the inradius/circumradius ratio (0.5 = equilateral), before and after.
+    pub radius_ratio_p5: [f64; 2],
+    /// Median of the inradius/circumradius ratio, before and after.
+    pub radius_ratio_median: [f64; 2],
+}
+
+impl RemeshFigures {
+    /// The report form of `r` (the wall-clock time is in the stage record).
+    #[must_use]
+    pub fn from_report(r: &rosi_mesh_prep::RemeshReport) -> Self {
+        let mm = |v: f64| round(v * 1e3, 6);
+        let sum =
+            |f: fn(&rosi_mesh_prep::IterationCounts) -> usize| r.iterations.iter().map(f).sum();
+        Self {
+            target_edge_length_mm: mm(r.target_edge_length_m),
+            min_target_edge_length_mm: mm(r.min_target_edge_length_m),
+            iterations: r.iterations.len(),
+            splits: sum(|c| c.splits),
+            collapses: sum(|c| c.collapses),
+            flips: sum(|c| c.flips),
+            feature_edges: r.feature_edges,
+            corners: r.corners,
+            max_vertex_distance_mm: mm(r.max_vertex_distance_m),
+            triangles: [r.before.triangles, r.after.triangles],
+            valence_max: [r.before.valence.max, r.after.valence.max],
+            radius_ratio_p5: [round(r.before.quality.p5, 6), round(r.after.quality.p5, 6)],
+            radius_ratio_median: [
+                round(r.before.quality.median, 6),
+                round(r.after.quality.median, 6),
+            ],
+        }
+    }
+}
+
 /// One stage of the run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StageRecord {
@@ -416,6 +475,9 @@ pub struct Report {
     /// Kinematic reach of the paintable surface per robot (stand-off, tool axis along the
     /// inverted normal, any rotation about it; joint limits, no collisions).
     pub reach: Vec<ReachFigures>,
+    /// What the remesh stage did (absent when it did not run).
+    #[serde(default)]
+    pub remesh: Option<RemeshFigures>,
     /// The segmentation (absent when the stage did not run).
     #[serde(default)]
     pub segmentation: Option<SegmentFigures>,
@@ -500,6 +562,7 @@ impl Report {
                     .and_then(|r| serde_json::to_value(r).ok()),
             },
             reach: Vec::new(),
+            remesh: None,
             segmentation: None,
             paths: Vec::new(),
             stages: Vec::new(),
