@@ -7,12 +7,16 @@ export PATH := $(HOME)/.cargo/bin:$(PATH)
 CARGO ?= cargo
 OUT ?= out/demo
 
-.PHONY: demo test deps build-release fmt-check clippy unit-tests doc-tests docs bench-build
+.PHONY: demo test deps build-release fmt-check clippy unit-tests doc-tests docs bench-build web-build web-test
 
 deps:
 	@bash scripts/install-deps.sh
 
-build-release: deps
+# The front end (web/dist), embedded into rosi3d by crates/rosi_web/build.rs when present.
+web-build: deps
+	cd web && npm run build
+
+build-release: deps web-build
 	$(CARGO) build --release --locked -p rosi_cli -p rosi_cad --bins
 
 demo: build-release
@@ -42,5 +46,15 @@ docs:
 bench-build:
 	$(CARGO) bench --locked --workspace --no-run
 
-test: deps fmt-check clippy unit-tests doc-tests docs bench-build
+# Browser end-to-end tests: rosi3d (dev build, front end embedded) serves a fresh demo folder;
+# Playwright drives Debian's headless Chromium. Screenshots go to target/web-e2e/.
+WEB_E2E := $(abspath $(or $(CARGO_TARGET_DIR),target))
+web-test: deps web-build
+	$(CARGO) build --locked -p rosi_cli --bin rosi3d
+	rm -rf $(WEB_E2E)/web-e2e && mkdir -p $(WEB_E2E)/web-e2e
+	$(WEB_E2E)/debug/rosi3d demo --out $(WEB_E2E)/web-e2e/demo > $(WEB_E2E)/web-e2e/demo.log
+	cd web && node tests/e2e.mjs --rosi3d $(WEB_E2E)/debug/rosi3d --folder $(WEB_E2E)/web-e2e/demo \
+	  --artifacts $(WEB_E2E)/web-e2e/screenshots
+
+test: deps fmt-check clippy unit-tests doc-tests docs bench-build web-test
 	@echo "make test: all checks passed"

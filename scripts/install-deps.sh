@@ -8,6 +8,8 @@ need_pkgs=(
   # OpenCASCADE 7.6 for STEP/IGES import (the C++ bridge of crates/rosi_cad).
   libocct-foundation-dev libocct-modeling-data-dev libocct-modeling-algorithms-dev
   libocct-data-exchange-dev
+  # The web app's front end (Vite build) and its browser tests (headless Chromium).
+  chromium
 )
 
 missing=()
@@ -48,4 +50,22 @@ if ! "$venv/bin/python" -m rapidchecker --help >/dev/null 2>&1; then
     echo "install-deps: python >= 3.11 not found; rapidchecker tests will be skipped" >&2
   fi
 fi
-echo "install-deps: ok ($(cargo --version))"
+# Node.js + npm for the front end (web/): Debian's nodejs/npm unless a Node.js is already there.
+if ! command -v npm >/dev/null 2>&1; then
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "install-deps: npm is missing; run as root, or: sudo apt-get install nodejs npm" >&2
+    exit 1
+  fi
+  echo "install-deps: installing nodejs npm"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+# The front end's packages, exactly as locked (web/node_modules is git-ignored).
+web_dir="$(dirname "$0")/../web"
+if [ -f "$web_dir/package-lock.json" ] && \
+   { [ ! -d "$web_dir/node_modules" ] || [ "$web_dir/package-lock.json" -nt "$web_dir/node_modules/.package-lock.json" ]; }; then
+  echo "install-deps: npm ci in web/"
+  (cd "$web_dir" && npm ci --no-audit --no-fund --loglevel=error)
+fi
+echo "install-deps: ok ($(cargo --version), node $(node --version))"

@@ -48,7 +48,7 @@ export interface InstructionView {
   t_s: number;
   pos_mm: [number, number, number] | null;
   quat: [number, number, number, number] | null;
-  joints_deg: number[];
+  joints_deg: number[] | null;
   tool_on: boolean;
   reachable: boolean;
   collision_free: boolean;

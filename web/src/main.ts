@@ -171,7 +171,7 @@ async function loadMotion(): Promise<void> {
       run.push(v.x, v.y, v.z);
     }
     flush();
-    for (const [pts, c, size] of [[ok, colour, 6], [hit, 0xff9900, 14], [bad, 0xff0000, 14]] as const) {
+    for (const [pts, c, size] of [[ok, colour, 3], [hit, 0xff9900, 7], [bad, 0xff0000, 7]] as const) {
       if (!pts.length) continue;
       const g = new THREE.BufferGeometry();
       g.setAttribute('position', new THREE.Float32BufferAttribute(pts, 3));

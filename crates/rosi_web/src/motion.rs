@@ -45,11 +45,12 @@ pub struct InstructionView {
     pub pos_mm: Option<[f64; 3]>,
     /// Target orientation in the work object frame `[w, x, y, z]`.
     pub quat: Option<[f64; 4]>,
-    /// ABB joint angles (degrees).
-    pub joints_deg: [f64; 6],
+    /// ABB joint angles (degrees); `None` for a target without a solution (`joints_deg: null`),
+    /// which the animation skips.
+    pub joints_deg: Option<[f64; 6]>,
     /// Gun on.
     pub tool_on: bool,
-    /// Whether the target is reachable (`true` when not stated).
+    /// Whether the target is reachable (`true` when not stated and joints are given).
     pub reachable: bool,
     /// Whether the motion to it is collision-free (`true` when not stated).
     pub collision_free: bool,
@@ -143,9 +144,12 @@ pub fn parse_motion(doc: &Value) -> Result<Vec<InstructionView>, String> {
     let mut out = Vec::with_capacity(list.len());
     let mut last_t = 0.0_f64;
     for (i, x) in list.iter().enumerate() {
-        let joints_deg = arr::<6>(x.get("joints_deg")).ok_or_else(|| {
-            format!("instruction {i}: joints_deg must be six finite numbers (degrees)")
-        })?;
+        let joints_deg = match x.get("joints_deg") {
+            None | Some(Value::Null) => None,
+            Some(v) => Some(arr::<6>(Some(v)).ok_or_else(|| {
+                format!("instruction {i}: joints_deg must be six finite numbers (degrees) or null")
+            })?),
+        };
         let t_s = x.get("t_s").and_then(num).unwrap_or(last_t).max(last_t);
         last_t = t_s;
         let text = |k: &str| x.get(k).and_then(Value::as_str).map(str::to_owned);
@@ -159,7 +163,7 @@ pub fn parse_motion(doc: &Value) -> Result<Vec<InstructionView>, String> {
             quat: arr::<4>(x.get("quat")),
             joints_deg,
             tool_on: flag("tool_on", false),
-            reachable: flag("reachable", true),
+            reachable: flag("reachable", joints_deg.is_some()),
             collision_free: flag("collision_free", true),
         });
     }
@@ -216,13 +220,18 @@ pub fn motion_view(
         .iter()
         .map(|(l, _)| link_name(*l))
         .collect();
+    // The animated instructions: those with joints, as (instruction, joints).
+    let posed: Vec<(&InstructionView, [f64; 6])> = instructions
+        .iter()
+        .filter_map(|i| i.joints_deg.map(|j| (i, j)))
+        .collect();
     // Steps per gap, coarsened until the total fits.
-    let gaps: Vec<f64> = instructions
+    let gaps: Vec<f64> = posed
         .windows(2)
         .map(|w| {
-            w[0].joints_deg
+            w[0].1
                 .iter()
-                .zip(&w[1].joints_deg)
+                .zip(&w[1].1)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max)
         })
@@ -238,23 +247,22 @@ pub fn motion_view(
         step *= 2.0;
     }
     let mut samples = Vec::new();
-    if let Some(first) = instructions.first() {
+    if let Some((first, j)) = posed.first() {
         samples.push(sample(
             setup,
             &model,
             first.t_s,
-            0,
-            first.joints_deg,
+            first.index,
+            *j,
             first.tool_on,
         ));
     }
-    for (k, w) in instructions.windows(2).enumerate() {
-        let (a, b) = (&w[0], &w[1]);
+    for (k, w) in posed.windows(2).enumerate() {
+        let ((a, ja), (b, jb)) = (w[0], w[1]);
         let n = ((gaps[k] / step).ceil() as usize).max(1);
         for s in 1..=n {
             let f = s as f64 / n as f64;
-            let deg =
-                std::array::from_fn(|j| a.joints_deg[j] + f * (b.joints_deg[j] - a.joints_deg[j]));
+            let deg = std::array::from_fn(|j| ja[j] + f * (jb[j] - ja[j]));
             // The gun state switches at the target (RAPID triggers on the way are not modelled).
             let on = if s == n {
                 b.tool_on
@@ -330,6 +338,29 @@ mod tests {
         assert!((got[0] - t.x).abs() < 1e-3 && (got[2] - t.z).abs() < 1e-3);
     }
 
+    /// The RAPID stage writes `"moves"` and `joints_deg: null` for targets without a solution
+    /// (the first real demo folder was refused with 422 because of them).
+    #[test]
+    fn unsolved_targets_are_kept_as_unreachable_and_not_animated() {
+        let doc = serde_json::json!({
+            "schema": 1, "task": "T_ROB1", "wait_s": 0.0,
+            "moves": [
+                {"kind": "MoveAbsJ", "target": "jHome", "joints_deg": [0, 0, 0, 0, 30, 0], "t_s": 0.0},
+                {"kind": "MoveL", "target": "p1", "pos_mm": [1, 2, 3], "joints_deg": null,
+                 "reachable": false, "t_s": 0.5},
+                {"kind": "MoveL", "target": "p2", "joints_deg": [2, 0, 0, 0, 30, 0], "t_s": 1.0}
+            ]
+        });
+        let ins = parse_motion(&doc).unwrap();
+        assert_eq!(ins.len(), 3);
+        assert_eq!(ins[1].name.as_deref(), Some("p1"));
+        assert!(!ins[1].reachable && ins[1].joints_deg.is_none());
+        let p = Project::default();
+        let v = motion_view(&p.robots[0], "m", ins, &MotionOptions::default());
+        assert_eq!(v.samples.len(), 2);
+        assert_eq!(v.samples[1].instruction, 2);
+    }
+
     #[test]
     fn bad_documents_are_refused_with_a_reason() {
         assert!(parse_motion(&serde_json::json!({"x": 1})).is_err());
@@ -347,14 +378,14 @@ mod tests {
                 t_s: i as f64,
                 pos_mm: None,
                 quat: None,
-                joints_deg: [
+                joints_deg: Some([
                     if i % 2 == 0 { -90.0 } else { 90.0 },
                     0.0,
                     0.0,
                     0.0,
                     30.0,
                     0.0,
-                ],
+                ]),
                 tool_on: false,
                 reachable: true,
                 collision_free: true,

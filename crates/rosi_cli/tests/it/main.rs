@@ -6,4 +6,5 @@ mod kin;
 mod paths;
 mod plan;
 mod remesh;
+mod serve;
 mod util;

@@ -25,6 +25,12 @@ impl Folder {
         if let WorkpieceSource::Builtin { triangles, .. } = &mut project.workpiece.source {
             *triangles = 800;
         }
+        // The web app is under test, not the planner: tasks off keeps the plan fast and
+        // independent of the motion stages (their outputs are tested in their crates).
+        for t in &mut project.tasks {
+            t.enabled = false;
+        }
+        project.prepare.remesh = false;
         rosi_job::plan(
             &project,
             dir.path(),
