@@ -39,6 +39,11 @@ def quat_from_z(d):
     return q / np.linalg.norm(q)
 
 
+# python-fcl collision objects hold raw pointers to their geometries and transforms: keep
+# every one alive for the whole run (otherwise it segfaults at random).
+_KEEP = []
+
+
 def geometry(shape, grow):
     """An FCL geometry for an exported shape grown by `grow`, and a function giving its
     transform for a placed instance of the same body."""
@@ -46,11 +51,12 @@ def geometry(shape, grow):
         a, b = np.array(shape["a"]), np.array(shape["b"])
         r = shape["r"] + grow
         length = float(np.linalg.norm(b - a))
-        if length < 1e-9:
-            return fcl.Sphere(r)
-        return fcl.Capsule(r, length)
-    h = np.array(shape["half"]) + grow
-    return fcl.Box(*(2.0 * h))
+        g = fcl.Sphere(r) if length < 1e-9 else fcl.Capsule(r, length)
+    else:
+        h = np.array(shape["half"]) + grow
+        g = fcl.Box(*(2.0 * h))
+    _KEEP.append(g)
+    return g
 
 
 def transform(shape):
@@ -66,29 +72,50 @@ def main():
         scene = json.load(f)
     c = scene["clearance"]
 
-    part_geom = fcl.BVHModel()
     verts = np.array(scene["part"]["vertices"], dtype=float)
     tris = np.array(scene["part"]["triangles"], dtype=int)
-    part_geom.beginModel(len(verts), len(tris))
-    part_geom.addSubModel(verts, tris)
-    part_geom.endModel()
-    part = fcl.CollisionObject(part_geom, fcl.Transform())
 
-    env = [part]
-    if scene["table"] is not None:
-        env.append(fcl.CollisionObject(geometry(scene["table"], 0.0), transform(scene["table"])))
-    for s in scene["other_robot"]:
-        env.append(fcl.CollisionObject(geometry(s, 0.0), transform(s)))
+    def part_mesh():
+        """A new BVH model of the part (python-fcl objects own their geometry, so none is
+        shared between two objects)."""
+        m = fcl.BVHModel()
+        m.beginModel(len(verts), len(tris))
+        m.addSubModel(verts, tris)
+        m.endModel()
+        _KEEP.append(m)
+        return m
+
+    part_geom = part_mesh()
+    part_tf = fcl.Transform()
+    part = fcl.CollisionObject(part_geom, part_tf)
+
+    def environment():
+        """Fresh objects for one manager (an object is never shared between managers)."""
+        shapes = list(scene["other_robot"])
+        if scene["table"] is not None:
+            shapes.append(scene["table"])
+        gts = [(geometry(sh, 0.0), transform(sh)) for sh in shapes]
+        _KEEP.append(gts)
+        identity = fcl.Transform()
+        _KEEP.append(identity)
+        objs = [fcl.CollisionObject(part_mesh(), identity)]
+        objs += [fcl.CollisionObject(g, t) for g, t in gts]
+        _KEEP.append(objs)
+        m = fcl.DynamicAABBTreeCollisionManager()
+        m.registerObjects(objs)
+        m.setup()
+        return m
+
+    # The floor stays out of the broad phase (its infinite box crashes FCL's dynamic AABB tree
+    # at random); moving bodies are tested against it one by one.
+    env_grounded = environment()
+    env_moving = environment()
     floor = None
     if scene["floor_z"] == scene["floor_z"]:  # not NaN
-        floor = fcl.CollisionObject(fcl.Halfspace(np.array([0.0, 0.0, 1.0]), scene["floor_z"]), fcl.Transform())
-
-    env_grounded = fcl.DynamicAABBTreeCollisionManager()
-    env_grounded.registerObjects(env)
-    env_grounded.setup()
-    env_moving = fcl.DynamicAABBTreeCollisionManager()
-    env_moving.registerObjects(env + ([floor] if floor is not None else []))
-    env_moving.setup()
+        plane = fcl.Halfspace(np.array([0.0, 0.0, 1.0]), scene["floor_z"])
+        floor_tf = fcl.Transform()
+        _KEEP.append((plane, floor_tf))
+        floor = fcl.CollisionObject(plane, floor_tf)
 
     poses = scene["poses"]
     bodies0 = poses[0]["bodies"]
@@ -98,8 +125,10 @@ def main():
     half = []
     for b in bodies0:
         grow = 0.0 if b["role"] == "nozzle" else c
-        full.append(fcl.CollisionObject(geometry(b["shape"], grow), fcl.Transform()))
-        half.append(fcl.CollisionObject(geometry(b["shape"], 0.5 * c), fcl.Transform()))
+        t0, t1 = fcl.Transform(), fcl.Transform()
+        _KEEP.append((t0, t1))
+        full.append(fcl.CollisionObject(geometry(b["shape"], grow), t0))
+        half.append(fcl.CollisionObject(geometry(b["shape"], 0.5 * c), t1))
     moving = [full[i] for i, r in enumerate(roles) if r == "moving"]
     grounded = [full[i] for i, r in enumerate(roles) if r == "grounded"]
     nozzle = [full[i] for i, r in enumerate(roles) if r == "nozzle"]
@@ -126,6 +155,10 @@ def main():
         mgr_moving.collide(env_moving, d, fcl.defaultCollisionCallback)
         if d.result.is_collision:
             return False
+        if floor is not None:
+            for o in moving:
+                if fcl.collide(o, floor, req, fcl.CollisionResult()) > 0:
+                    return False
         d = fcl.CollisionData()
         mgr_grounded.collide(env_grounded, d, fcl.defaultCollisionCallback)
         if d.result.is_collision:
