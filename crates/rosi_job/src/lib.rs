@@ -7,6 +7,7 @@
 //! Entry points: [`plan`] (the whole job), [`load_workpiece`], [`place_workpiece`],
 //! [`report::Report`].
 
+pub mod coating;
 pub mod figures;
 pub mod pipeline;
 pub mod render;

@@ -1,0 +1,551 @@
+//! The simulate stage of the pipeline and its part of `report.html`: the film thickness on the
+//! part from several views with a colour bar, the under-coated regions, a thickness histogram,
+//! and the coating figures of every task.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use rosi_cell::Project;
+use rosi_coat::{
+    histogram_svg, simulate_cell, CellCoating, CellCoatingOptions, CoatingFigures, HistogramOptions,
+};
+use rosi_core::math::{pose_from_wxyz, Point3, Pose, Vector3};
+use rosi_core::mesh::TriMesh;
+use rosi_core::path::{Trajectory, TrajectorySample};
+use rosi_rapid::{MotionFile, PoseMm};
+
+use crate::pipeline::{JobError, StageStatus};
+use crate::render::{mesh_svg, ColourMap, Colouring, RenderOptions, ScalarField, View};
+
+/// Run the coating simulation of every task with a trajectory (the motion stage's
+/// `RobotPlan::trajectory`) on the world-frame part.
+///
+/// # Errors
+/// [`JobError::Input`] when a trajectory or a process parameter cannot be simulated.
+pub fn simulate_stage(
+    project: &Project,
+    world: &TriMesh,
+    trajectories: &[Trajectory],
+) -> Result<(CellCoating, StageStatus), JobError> {
+    if trajectories.is_empty() {
+        return Err(JobError::Input(
+            "coating simulation: no trajectories (the motion stage produced none)".into(),
+        ));
+    }
+    let c = simulate_cell(project, world, trajectories, &CellCoatingOptions::default())
+        .map_err(|e| JobError::Input(e.to_string()))?;
+    Ok((c, StageStatus::Done))
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The figures of `report.json` (`coating`, one entry per simulated task).
+#[must_use]
+pub fn figures(c: &CellCoating) -> Vec<CoatingFigures> {
+    c.figures()
+}
+
+/// The coating section of `report.html`: thickness pictures (iso, top, side) with a colour bar
+/// from 0 to twice the target, under-coated faces in red, the histogram, and a figures table.
+#[must_use]
+pub fn html_section(world: &TriMesh, c: &CellCoating) -> String {
+    let mut h = String::new();
+    let figs = c.figures();
+    h.push_str("<h2>Coating</h2>\n");
+    h.push_str("<table><tr><th>task</th><th>process</th><th>target</th><th>mean</th><th>CV</th><th>min / p5 / p95</th><th>coverage</th><th>transfer eff.</th><th>under-coated</th><th>drying</th></tr>\n");
+    for f in &figs {
+        let (target, mean, cv, pct, cov, te, under) = match &f.film {
+            Some(m) => (
+                format!("{:.1} µm", m.target_um),
+                format!("{:.1} µm", m.mean_um),
+                format!("{:.1} %", m.cv_percent),
+                format!("{:.1} / {:.1} / {:.1} µm", m.min_um, m.p5_um, m.p95_um),
+                format!("{:.2} %", m.coverage_percent),
+                format!("{:.1} %", m.transfer_efficiency_percent),
+                format!(
+                    "{} regions, {:.1} cm²",
+                    m.under_coated_regions, m.under_coated_area_cm2
+                ),
+            ),
+            None => Default::default(),
+        };
+        let dry = f.drying.as_ref().map_or_else(String::new, |d| {
+            format!(
+                "{:.1} % of the sprayed area dried; {:.1} cm² sprayed but not dried",
+                d.dried_percent_of_sprayed, d.sprayed_not_dried_area_cm2
+            )
+        });
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{target}</td><td>{mean}</td><td>{cv}</td><td>{pct}</td><td>{cov}</td><td>{te}</td><td>{under}</td><td>{}</td></tr>",
+            esc(&f.task),
+            esc(&f.process),
+            esc(&dry)
+        );
+    }
+    h.push_str("</table>\n");
+    for f in &figs {
+        if let Some(r) = f.film.as_ref().and_then(|m| m.raster.as_ref()) {
+            let _ = writeln!(
+                h,
+                "<p>Raster spacing for {} on a {:.0} mm plate: plain rule {:.1} mm ({} strokes) CV {:.2} %; original (trimmed r/2) CV {:.2} %; optimised {:.1} mm ({} strokes, outer strokes {:.1} mm beyond the edge) CV {:.2} %; strokes should run {:.1} mm past outer edges.</p>",
+                esc(&f.task),
+                r.plate_width_mm,
+                r.plain_spacing_mm,
+                r.plain_strokes,
+                r.plain_cv_percent,
+                r.original_cv_percent,
+                r.optimised_spacing_mm,
+                r.optimised_strokes,
+                r.optimised_edge_offset_mm,
+                r.optimised_cv_percent,
+                r.end_extension_mm
+            );
+        }
+    }
+    let target = figs
+        .iter()
+        .filter_map(|f| f.film.as_ref().map(|m| m.target_um))
+        .fold(0.0, f64::max);
+    if target <= 0.0 {
+        return h;
+    }
+    let film = c.film_faces_um();
+    let field = ScalarField {
+        values: film.clone(),
+        range: Some((0.0, 2.0 * target)),
+        map: ColourMap::Viridis,
+        label: "film thickness [µm]".into(),
+    };
+    for (view, name) in [(View::Iso, "iso"), (View::Top, "top"), (View::Side, "side")] {
+        let svg = mesh_svg(
+            world,
+            &RenderOptions {
+                width: 420,
+                height: 320,
+                view,
+                colouring: Colouring::FaceScalar(field.clone()),
+                title: Some(format!("film thickness, {name}")),
+                ..RenderOptions::default()
+            },
+        );
+        let _ = writeln!(
+            h,
+            "<figure>{svg}<figcaption>Film thickness ({name} view), grey: not paintable</figcaption></figure>"
+        );
+    }
+    // Under-coated faces in red.
+    let threshold = figs
+        .iter()
+        .filter_map(|f| f.film.as_ref().map(|m| m.coverage_threshold_um))
+        .fold(0.0, f64::max);
+    let colours: Vec<[u8; 3]> = film
+        .iter()
+        .map(|v| {
+            if !v.is_finite() {
+                [170, 170, 170]
+            } else if *v < threshold {
+                [220, 40, 30]
+            } else {
+                [215, 225, 235]
+            }
+        })
+        .collect();
+    let svg = mesh_svg(
+        world,
+        &RenderOptions {
+            width: 420,
+            height: 320,
+            colouring: Colouring::PerFace(colours),
+            title: Some(format!("under-coated (< {threshold:.1} µm)")),
+            ..RenderOptions::default()
+        },
+    );
+    let _ = writeln!(
+        h,
+        "<figure>{svg}<figcaption>Under-coated regions in red</figcaption></figure>"
+    );
+    let (vals, areas) = c.film_samples_um();
+    let hist = histogram_svg(
+        &vals,
+        &areas,
+        &HistogramOptions {
+            scale: 1.0,
+            markers: vec![
+                (target, "target".into()),
+                (threshold, "coverage threshold".into()),
+            ],
+            ..HistogramOptions::default()
+        },
+    );
+    let _ = writeln!(
+        h,
+        "<figure>{hist}<figcaption>Film thickness over the paintable surface (area share)</figcaption></figure>"
+    );
+    h
+}
+
+fn pose_of(p: &PoseMm, what: &str) -> Result<Pose, JobError> {
+    let pos = Point3::new(p.pos_mm[0], p.pos_mm[1], p.pos_mm[2]) * 1e-3;
+    pose_from_wxyz(pos, p.quat).ok_or_else(|| {
+        JobError::Input(format!(
+            "motion.json: {what}: invalid position or quaternion"
+        ))
+    })
+}
+
+/// Chords per `MoveC` when rebuilding a trajectory from `motion.json`.
+const ARC_CHORDS: usize = 24;
+
+/// The timed world-frame TCP trajectory of a `motion.json`: the programmed targets (work-object
+/// frame → world) at their planned end times, straight between targets (`MoveL`; `MoveJ` and
+/// `MoveAbsJ` are approximated the same way — the tool is off on them), circular arcs through
+/// the circle point for `MoveC` (time proportional to the angle); unreachable moves, which are
+/// not in the program, are left out. The spray direction is the target's tool z axis.
+///
+/// # Errors
+/// [`JobError::Input`] for a non-finite position or a zero quaternion (naming the move).
+pub fn trajectory_from_motion(m: &MotionFile) -> Result<Trajectory, JobError> {
+    let wobj = pose_of(&m.wobj.pose, "wobj")?;
+    let frame = |pos: [f64; 3], quat: [f64; 4], what: &str| {
+        let p = wobj * pose_of(&PoseMm { pos_mm: pos, quat }, what)?;
+        Ok::<_, JobError>((
+            Point3::from(p.translation.vector),
+            p.rotation * Vector3::z(),
+        ))
+    };
+    let mut samples: Vec<TrajectorySample> = Vec::new();
+    for (i, mv) in m.moves.iter().enumerate().filter(|(_, mv)| mv.reachable) {
+        let what = format!("{} move {i}", m.task);
+        let (end, end_dir) = frame(mv.pos_mm, mv.quat, &what)?;
+        // The previous sample's tool flag describes the interval up to this move's end.
+        if let Some(last) = samples.last_mut() {
+            last.tool_on = mv.tool_on;
+        }
+        if let (Some(via), Some(&start)) = (&mv.via, samples.last()) {
+            let (mid, mid_dir) = frame(via.pos_mm, via.quat, &what)?;
+            let arc = arc_points(&start.tcp, &mid, &end);
+            if let Some(arc) = arc {
+                let n = arc.len();
+                for (p, frac) in arc.into_iter().take(n - 1).skip(1) {
+                    let d = if frac < 0.5 {
+                        start.dir.lerp(&mid_dir, frac * 2.0)
+                    } else {
+                        mid_dir.lerp(&end_dir, frac * 2.0 - 1.0)
+                    };
+                    samples.push(TrajectorySample {
+                        t: start.t + (mv.t_s - start.t) * frac,
+                        tcp: p,
+                        dir: d,
+                        tool_on: mv.tool_on,
+                    });
+                }
+            }
+        }
+        samples.push(TrajectorySample {
+            t: mv.t_s,
+            tcp: end,
+            dir: end_dir,
+            tool_on: false,
+        });
+    }
+    Ok(Trajectory {
+        task: m.task.clone(),
+        samples,
+    })
+}
+
+/// Points of the circular arc from `a` through `b` to `c` with their angle fraction (first `a`,
+/// last `c`); `None` when the three points are (nearly) collinear.
+fn arc_points(a: &Point3, b: &Point3, c: &Point3) -> Option<Vec<(Point3, f64)>> {
+    let u = b - a;
+    let v = c - a;
+    let n = u.cross(&v);
+    let nn = n.norm_squared();
+    if nn < 1e-18 {
+        return None;
+    }
+    let centre = a + (v * u.norm_squared() - u * v.norm_squared()).cross(&n) / (2.0 * nn);
+    let n = n / nn.sqrt();
+    let e1 = a - centre;
+    let radius = e1.norm();
+    let e1 = e1 / radius;
+    let e2 = n.cross(&e1);
+    let angle = |p: &Point3| {
+        let w = p - centre;
+        let t = w.dot(&e2).atan2(w.dot(&e1));
+        if t <= 0.0 {
+            t + std::f64::consts::TAU
+        } else {
+            t
+        }
+    };
+    let total = angle(c);
+    Some(
+        (0..=ARC_CHORDS)
+            .map(|k| {
+                let f = k as f64 / ARC_CHORDS as f64;
+                let (s, co) = (total * f).sin_cos();
+                (centre + (e1 * co + e2 * s) * radius, f)
+            })
+            .collect(),
+    )
+}
+
+/// What [`simulate_folder`] did.
+#[derive(Clone, Debug)]
+pub struct FolderCoating {
+    /// The simulation.
+    pub coating: CellCoating,
+    /// Its `report.json` figures.
+    pub figures: Vec<CoatingFigures>,
+    /// The files rewritten.
+    pub files: Vec<PathBuf>,
+}
+
+/// Insert (or replace) the coating section in a `report.html` text, before the stage table.
+#[must_use]
+pub fn with_coating_section(html: &str, section: &str) -> String {
+    const START: &str = "<!-- coating -->";
+    const END: &str = "<!-- /coating -->";
+    let block = format!("{START}\n{section}{END}\n");
+    if let (Some(a), Some(b)) = (html.find(START), html.find(END)) {
+        if a < b {
+            return format!(
+                "{}{block}{}",
+                &html[..a],
+                &html[b + END.len()..].trim_start_matches('\n')
+            );
+        }
+    }
+    let at = html
+        .find("<h2>Stages</h2>")
+        .or_else(|| html.find("</body>"))
+        .unwrap_or(html.len());
+    format!("{}{block}{}", &html[..at], &html[at..])
+}
+
+/// Recompute the coating of an existing output folder (`project.toml`, `workpiece.stl` in the
+/// world frame, `<task>/motion.json` per task) and rewrite `report.json` (its `coating` entry)
+/// and `report.html` (its coating section).
+///
+/// # Errors
+/// [`JobError::Input`] when a file is missing or unusable (naming it), [`JobError::Io`] when the
+/// report cannot be written.
+pub fn simulate_folder(out: &Path) -> Result<FolderCoating, JobError> {
+    let input = |e: String| JobError::Input(e);
+    let project =
+        rosi_io::project::load(&out.join("project.toml")).map_err(|e| input(e.to_string()))?;
+    let stl = out.join("workpiece.stl");
+    let world = rosi_io::mesh::read_mesh_path(&stl, &rosi_io::mesh::ReadOptions::default())
+        .map_err(|e| input(format!("{}: {e}", stl.display())))?;
+    let mut trajectories = Vec::new();
+    for t in project.tasks.iter().filter(|t| t.enabled) {
+        let p = out.join(&t.task).join("motion.json");
+        if !p.exists() {
+            continue;
+        }
+        let m = rosi_rapid::read_motion_file(&p).map_err(|e| input(e.to_string()))?;
+        trajectories.push(trajectory_from_motion(&m)?);
+    }
+    if trajectories.is_empty() {
+        return Err(input(format!(
+            "{}: no <task>/motion.json for any enabled task (plan the folder with the motion stage first)",
+            out.display()
+        )));
+    }
+    let (coating, _) = simulate_stage(&project, &world, &trajectories)?;
+    let figures = coating.figures();
+    let mut files = Vec::new();
+
+    let rj = out.join("report.json");
+    let text = std::fs::read_to_string(&rj).map_err(|source| JobError::Io {
+        path: rj.clone(),
+        source,
+    })?;
+    let mut v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| input(format!("{}: not a report: {e}", rj.display())))?;
+    let obj = v
+        .as_object_mut()
+        .ok_or_else(|| input(format!("{}: not a JSON object", rj.display())))?;
+    obj.insert(
+        "coating".into(),
+        serde_json::to_value(&figures).map_err(|e| input(e.to_string()))?,
+    );
+    let mut json = serde_json::to_string_pretty(&v).map_err(|e| input(e.to_string()))?;
+    json.push('\n');
+    rosi_io::mesh::write_atomic(&rj, |w| w.write_all(json.as_bytes())).map_err(|source| {
+        JobError::Io {
+            path: rj.clone(),
+            source,
+        }
+    })?;
+    files.push(rj);
+
+    let rh = out.join("report.html");
+    let old = std::fs::read_to_string(&rh).unwrap_or_else(|_| {
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>RoSi3D report</title></head><body>\n</body></html>\n".into()
+    });
+    let html = with_coating_section(&old, &html_section(&world, &coating));
+    rosi_io::mesh::write_atomic(&rh, |w| w.write_all(html.as_bytes())).map_err(|source| {
+        JobError::Io {
+            path: rh.clone(),
+            source,
+        }
+    })?;
+    files.push(rh);
+    Ok(FolderCoating {
+        coating,
+        figures,
+        files,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "tests")]
+    use super::*;
+    use rosi_coat::demo::demonstrator_rings;
+    use rosi_core::math::UnitQuaternion;
+    use rosi_shapes::{generate, ShapeKind, ShapeOptions};
+
+    /// A motion.json (MoveL only, work object = world) for a trajectory.
+    fn motion_json(t: &Trajectory) -> String {
+        let moves: Vec<serde_json::Value> = t
+            .samples
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                // Straight down has no unique shortest rotation: half a turn about x.
+                let q =
+                    UnitQuaternion::rotation_between(&Vector3::z(), &s.dir).unwrap_or_else(|| {
+                        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+                    });
+                // The move ending at sample i runs with the tool flag of sample i − 1.
+                let on = i > 0 && t.samples[i - 1].tool_on;
+                serde_json::json!({
+                    "kind": "MoveL", "instruction": "MoveL", "purpose": "stroke",
+                    "target": format!("p{i}"),
+                    "pos_mm": [s.tcp.x * 1e3, s.tcp.y * 1e3, s.tcp.z * 1e3],
+                    "quat": [q.w, q.i, q.j, q.k],
+                    "joints_deg": null, "confdata": null, "via": null,
+                    "tool_on": on, "switch_on": false, "switch_off": false,
+                    "reachable": true, "collision_free": true, "reason": null,
+                    "t_s": s.t
+                })
+            })
+            .collect();
+        let frame = serde_json::json!({"pos_mm": [0.0, 0.0, 0.0], "quat": [1.0, 0.0, 0.0, 0.0]});
+        serde_json::json!({
+            "schema": 1, "task": t.task, "model": "IRB4400_60", "process": "spray",
+            "base_world": frame,
+            "tool": {"name": "tSprayGun", "pos_mm": [0.0, 0.0, 0.0], "quat": [1.0, 0.0, 0.0, 0.0]},
+            "wobj": {"name": "wobjPart", "pos_mm": [0.0, 0.0, 0.0], "quat": [1.0, 0.0, 0.0, 0.0]},
+            "wait_s": 0.0, "duration_s": t.duration(), "moves": moves
+        })
+        .to_string()
+    }
+
+    #[test]
+    fn folder_is_resimulated_from_motion_json() {
+        let mut project = Project::default();
+        project.tasks[1].enabled = false;
+        let t = &project.tasks[0];
+        let mesh = generate(
+            ShapeKind::Demonstrator,
+            &ShapeOptions::default().with_target_triangles(1000),
+        );
+        let traj = demonstrator_rings(t.stroke_spacing(), t.standoff, t.speed, 0.05, 32, 0.0);
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path();
+        rosi_io::project::save(&out.join("project.toml"), &project).unwrap();
+        rosi_io::mesh::write_mesh_path(
+            out.join("workpiece.stl"),
+            &mesh,
+            &rosi_io::mesh::WriteOptions::default(),
+        )
+        .unwrap();
+        std::fs::create_dir_all(out.join("T_ROB1")).unwrap();
+        std::fs::write(out.join("T_ROB1/motion.json"), motion_json(&traj)).unwrap();
+        std::fs::write(out.join("report.json"), "{\"schema\": 1}\n").unwrap();
+        let r = simulate_folder(out).unwrap();
+        let direct = simulate_stage(&project, &mesh, &[traj])
+            .unwrap()
+            .0
+            .figures();
+        let (a, b) = (
+            r.figures[0].film.as_ref().unwrap(),
+            direct[0].film.as_ref().unwrap(),
+        );
+        assert!(
+            (a.mean_um - b.mean_um).abs() < 0.01 * b.mean_um,
+            "{a:?} vs {b:?}"
+        );
+        assert!((a.cv_percent - b.cv_percent).abs() < 0.5, "{a:?} vs {b:?}");
+        let json = std::fs::read_to_string(out.join("report.json")).unwrap();
+        assert!(json.contains("\"coating\"") && json.contains("\"schema\": 1"));
+        let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+        assert!(html.contains("<h2>Coating</h2>"));
+        // No motion files: a clear error.
+        std::fs::remove_file(out.join("T_ROB1/motion.json")).unwrap();
+        let e = simulate_folder(out).unwrap_err().to_string();
+        assert!(e.contains("motion.json"), "{e}");
+    }
+
+    #[test]
+    fn coating_section_is_inserted_once() {
+        let html = "<html><body><h1>x</h1>\n<h2>Stages</h2>\n</body></html>\n";
+        let a = with_coating_section(html, "<h2>Coating</h2>\n<p>one</p>\n");
+        assert!(a.find("<h2>Coating</h2>").unwrap() < a.find("<h2>Stages</h2>").unwrap());
+        let b = with_coating_section(&a, "<h2>Coating</h2>\n<p>two</p>\n");
+        assert_eq!(b.matches("<h2>Coating</h2>").count(), 1);
+        assert!(b.contains("two") && !b.contains("one"));
+        assert_eq!(
+            with_coating_section(&b, "<h2>Coating</h2>\n<p>two</p>\n"),
+            b
+        );
+    }
+
+    #[test]
+    fn arcs_pass_through_the_circle_point() {
+        let a = Point3::new(1.0, 0.0, 0.0);
+        let b = Point3::new(0.0, 1.0, 0.0);
+        let c = Point3::new(-1.0, 0.0, 0.0);
+        let pts = arc_points(&a, &b, &c).unwrap();
+        assert!((pts[0].0 - a).norm() < 1e-12);
+        assert!((pts[ARC_CHORDS].0 - c).norm() < 1e-12);
+        assert!((pts[ARC_CHORDS / 2].0 - b).norm() < 1e-12);
+        assert!(pts
+            .iter()
+            .all(|(p, _)| (p.coords.norm() - 1.0).abs() < 1e-12));
+        assert!(arc_points(&a, &Point3::new(0.5, 0.0, 0.0), &Point3::origin()).is_none());
+    }
+
+    #[test]
+    fn coating_section_has_pictures_and_figures() {
+        let project = Project::default();
+        let t = &project.tasks[0];
+        let mesh = generate(
+            ShapeKind::Demonstrator,
+            &ShapeOptions::default().with_target_triangles(1500),
+        );
+        let traj = demonstrator_rings(t.stroke_spacing(), t.standoff, t.speed, 0.05, 48, 0.0);
+        let (c, status) = simulate_stage(&project, &mesh, &[traj]).unwrap();
+        assert_eq!(status, StageStatus::Done);
+        let html = html_section(&mesh, &c);
+        assert!(html.contains("film thickness [µm]"), "colour bar label");
+        assert!(
+            html.matches("<svg").count() >= 5,
+            "3 views, regions, histogram"
+        );
+        assert!(html.contains("Raster spacing for T_ROB1"));
+        let json = serde_json::to_string(&figures(&c)).unwrap();
+        assert!(json.contains("\"cv_percent\""));
+        assert!(simulate_stage(&project, &mesh, &[]).is_err());
+    }
+}
