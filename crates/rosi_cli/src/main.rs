@@ -18,6 +18,7 @@ mod paths;
 mod plan;
 mod progress;
 mod remesh;
+mod simulate;
 mod serve;
 
 /// RoSi3D: automatic spray-painting and drying programs for two cooperating ABB robots.
@@ -50,6 +51,8 @@ enum Command {
     Paths(paths::PathsArgs),
     /// Feature-preserving isotropic remeshing of a mesh or CAD file.
     Remesh(remesh::RemeshArgs),
+    /// Recompute the coating of an output folder and rewrite its report.
+    Simulate(simulate::SimulateArgs),
     /// The local web app: view (and plan) an output folder in the browser.
     Serve(serve::ServeArgs),
 }
@@ -74,6 +77,7 @@ fn main() -> ExitCode {
         Command::Import(a) => import::run_import(a),
         Command::Paths(a) => paths::run_paths(a),
         Command::Remesh(a) => remesh::run_remesh(a),
+        Command::Simulate(a) => simulate::run_simulate(a),
         Command::Serve(a) => serve::run_serve(a),
     };
     match result {
