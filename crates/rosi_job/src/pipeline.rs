@@ -456,14 +456,24 @@ pub fn plan(
         Ok((p, StageStatus::Done))
     })?;
 
-    for stage in [
-        Stage::Motion,
-        Stage::Cooperate,
-        Stage::Simulate,
-        Stage::Export,
-    ] {
-        timer.missing(stage);
-    }
+    let robot_plans = timer.run(Stage::Motion, || {
+        Ok((
+            plan_motion(project, &world, &paths, &mut warnings)?,
+            StageStatus::Done,
+        ))
+    })?;
+    let cell = timer.run(Stage::Cooperate, || {
+        Ok((
+            rosi_motion::schedule(project, robot_plans),
+            StageStatus::Done,
+        ))
+    })?;
+    timer.missing(Stage::Simulate);
+    let rapid = timer.run(Stage::Export, || {
+        let f = rosi_rapid::export(project, &cell, &wobj, &rosi_rapid::RapidOptions::default())
+            .map_err(|e| JobError::Input(format!("RAPID export: {e}")))?;
+        Ok((f, StageStatus::Done))
+    })?;
 
     // The output folder. The report covers every stage before writing it.
     let mut rep = Report::new(
@@ -481,11 +491,23 @@ pub fn plan(
         &world,
     ));
     rep.paths = paths.iter().map(report::PathFigures::from_path).collect();
+    rep.motion = cell
+        .robots
+        .iter()
+        .map(report::MotionFigures::from_plan)
+        .collect();
+    rep.cycle_time_s = Some(report::round(cell.cycle_time, 3));
     rep.stages.clone_from(&timer.stages);
     rep.warnings = warnings.items().to_vec();
     timer.progress.stage_started(Stage::Write);
     let t = Instant::now();
-    let files = write_outputs(out_dir, project, &rep, &world)?;
+    let mut files = write_outputs(out_dir, project, &rep, &world)?;
+    files.extend(
+        rosi_rapid::write_folder(out_dir, &rapid).map_err(|e| match e {
+            rosi_rapid::RapidError::Io { path, source } => JobError::Io { path, source },
+            e => JobError::Input(e.to_string()),
+        })?,
+    );
     timer
         .progress
         .stage_finished(Stage::Write, &StageStatus::Done, t.elapsed().as_secs_f64());
@@ -579,4 +601,61 @@ pub fn world_center(world: &TriMesh) -> Point3 {
     world
         .bounding_box()
         .map_or_else(Point3::origin, |b| b.center())
+}
+
+/// Motion planning of every enabled task's path on the collision scene of the cell (both
+/// robots, tools, table, floor, the part); unreachable, colliding and jumping targets become
+/// warnings.
+///
+/// # Errors
+/// [`JobError::Input`] when the scene cannot be built or a path belongs to no robot.
+pub fn plan_motion(
+    project: &Project,
+    world: &TriMesh,
+    paths: &[rosi_core::path::TaskPath],
+    warnings: &mut Warnings,
+) -> Result<Vec<rosi_motion::RobotPlan>, JobError> {
+    let scene = rosi_collision::Scene::new(project, world, &Default::default())
+        .map_err(|e| JobError::Input(format!("collision scene: {e}")))?;
+    let opts = rosi_motion::MotionOptions::default();
+    let robots = rosi_motion::plan_robots(project, paths, &scene, &opts)
+        .map_err(|e| JobError::Input(e.to_string()))?;
+    for r in &robots {
+        if let Some(u) = r.unreachable.first() {
+            warnings.push(
+                "motion",
+                "unreachable_target",
+                format!(
+                    "{}: {} targets unreachable and left out, e.g. at ({:.1}, {:.1}, {:.1}) mm: {}",
+                    r.task,
+                    r.unreachable.len(),
+                    u.position.x * 1e3,
+                    u.position.y * 1e3,
+                    u.position.z * 1e3,
+                    u.reason
+                ),
+            );
+        }
+        if r.colliding > 0 {
+            warnings.push(
+                "motion",
+                "colliding_motion",
+                format!(
+                    "{}: {} moves collide in every configuration tried",
+                    r.task, r.colliding
+                ),
+            );
+        }
+        if r.jumps > 0 {
+            warnings.push(
+                "motion",
+                "joint_jump",
+                format!(
+                    "{}: {} linear moves need a configuration change",
+                    r.task, r.jumps
+                ),
+            );
+        }
+    }
+    Ok(robots)
 }

@@ -356,6 +356,53 @@ impl PathFigures {
     }
 }
 
+/// The planned motion of one robot, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MotionFigures {
+    /// The task.
+    pub task: String,
+    /// Motion instructions in the program (home moves included).
+    pub moves: usize,
+    /// Reachable Cartesian targets (circle points included).
+    pub targets: usize,
+    /// Circular moves.
+    pub arcs: usize,
+    /// Targets without a configuration (left out of the program).
+    pub unreachable: usize,
+    /// Moves whose target or motion collides.
+    pub colliding: usize,
+    /// Linear moves whose joints would jump.
+    pub jumps: usize,
+    /// Waiting time at home before the robot starts (s).
+    pub wait_s: f64,
+    /// The robot's own cycle time, home to home (s).
+    pub cycle_time_s: f64,
+    /// Time with the tool on (s).
+    pub tool_on_s: f64,
+}
+
+impl MotionFigures {
+    /// The report form of a robot's plan.
+    #[must_use]
+    pub fn from_plan(p: &rosi_motion::RobotPlan) -> Self {
+        let live = || p.moves.iter().filter(|m| m.reachable);
+        Self {
+            task: p.task.clone(),
+            moves: live().count(),
+            targets: p.target_count(),
+            arcs: live()
+                .filter(|m| m.kind == rosi_motion::MoveKind::C)
+                .count(),
+            unreachable: p.unreachable.len(),
+            colliding: p.colliding,
+            jumps: p.jumps,
+            wait_s: round(p.wait, 3),
+            cycle_time_s: round(p.duration, 3),
+            tool_on_s: round(live().filter(|m| m.tool_on).map(|m| m.duration).sum(), 3),
+        }
+    }
+}
+
 /// What the remesh stage did.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RemeshFigures {
@@ -484,6 +531,12 @@ pub struct Report {
     /// Coverage-path figures per enabled task (the original's table 8.4).
     #[serde(default)]
     pub paths: Vec<PathFigures>,
+    /// Motion figures per robot (targets, unreachable, colliding, cycle time).
+    #[serde(default)]
+    pub motion: Vec<MotionFigures>,
+    /// Cycle time of the cell: sprayer, then dryer (s).
+    #[serde(default)]
+    pub cycle_time_s: Option<f64>,
     /// Every stage, in order, with its status and time.
     pub stages: Vec<StageRecord>,
     /// Stages that are not implemented in this build (nothing was produced for them).
@@ -565,6 +618,8 @@ impl Report {
             remesh: None,
             segmentation: None,
             paths: Vec::new(),
+            motion: Vec::new(),
+            cycle_time_s: None,
             stages: Vec::new(),
             missing_stages: Vec::new(),
             warnings: Vec::new(),
