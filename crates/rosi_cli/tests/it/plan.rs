@@ -33,7 +33,7 @@ fn demo_writes_the_output_folder_and_reports_missing_stages() {
         .map(|v| v.as_str().unwrap())
         .collect();
     assert!(
-        !missing.contains(&"segment") && missing.contains(&"export"),
+        !missing.contains(&"segment") && !missing.contains(&"export"),
         "{missing:?}"
     );
     // Coverage paths for both tasks (issue 6).
@@ -48,8 +48,13 @@ fn demo_writes_the_output_folder_and_reports_missing_stages() {
     }
     assert!(r.stdout.contains("path T_ROB1:"), "{}", r.stdout);
     assert!(!missing.contains(&"load"));
-    // No RAPID is invented.
-    assert!(!t.join("d/T_ROB1").exists());
+    // RAPID programs and motion files for both tasks (issue 7).
+    for task in ["T_ROB1", "T_ROB2"] {
+        assert!(t.join(&format!("d/{task}/RoSi3D_{task}.pgf")).is_file());
+        assert!(t.join(&format!("d/{task}/motion.json")).is_file());
+    }
+    assert_eq!(rep["motion"].as_array().unwrap().len(), 2);
+    assert!(rep["cycle_time_s"].as_f64().unwrap() > 10.0);
     let w = &rep["workpiece"]["prepared"];
     assert_eq!(w["closed"], true);
     assert!((w["size_mm"][0].as_f64().unwrap() - 400.0).abs() < 1.0);
