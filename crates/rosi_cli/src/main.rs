@@ -18,8 +18,8 @@ mod paths;
 mod plan;
 mod progress;
 mod remesh;
-mod simulate;
 mod serve;
+mod simulate;
 
 /// RoSi3D: automatic spray-painting and drying programs for two cooperating ABB robots.
 #[derive(Debug, Parser)]

@@ -310,18 +310,6 @@ impl Timer<'_> {
         });
         Ok(value)
     }
-
-    fn missing(&mut self, stage: Stage) {
-        self.progress.stage_started(stage);
-        self.progress
-            .stage_finished(stage, &StageStatus::Missing, 0.0);
-        self.stages.push(report::StageRecord {
-            stage,
-            title: stage.title().to_owned(),
-            status: StageStatus::Missing,
-            seconds: None,
-        });
-    }
 }
 
 /// Run the whole job for `project` and write the output folder `out_dir`.
@@ -468,7 +456,10 @@ pub fn plan(
             StageStatus::Done,
         ))
     })?;
-    timer.missing(Stage::Simulate);
+    let coating = timer.run(Stage::Simulate, || {
+        let trajectories: Vec<_> = cell.robots.iter().map(|r| r.trajectory.clone()).collect();
+        crate::coating::simulate_stage(project, &world, &trajectories)
+    })?;
     let rapid = timer.run(Stage::Export, || {
         let f = rosi_rapid::export(project, &cell, &wobj, &rosi_rapid::RapidOptions::default())
             .map_err(|e| JobError::Input(format!("RAPID export: {e}")))?;
@@ -485,7 +476,9 @@ pub fn plan(
         repair_report,
     );
     rep.reach = reach.iter().map(report::ReachFigures::from_reach).collect();
-    rep.remesh = remesh_report.as_ref().map(report::RemeshFigures::from_report);
+    rep.remesh = remesh_report
+        .as_ref()
+        .map(report::RemeshFigures::from_report);
     rep.segmentation = Some(report::SegmentFigures::from_segmentation(
         &segmentation,
         &world,
@@ -497,11 +490,13 @@ pub fn plan(
         .map(report::MotionFigures::from_plan)
         .collect();
     rep.cycle_time_s = Some(report::round(cell.cycle_time, 3));
+    rep.coating = crate::coating::figures(&coating);
     rep.stages.clone_from(&timer.stages);
     rep.warnings = warnings.items().to_vec();
     timer.progress.stage_started(Stage::Write);
     let t = Instant::now();
-    let mut files = write_outputs(out_dir, project, &rep, &world)?;
+    let coating_html = crate::coating::html_section(&world, &coating);
+    let mut files = write_outputs(out_dir, project, &rep, &world, &coating_html)?;
     files.extend(
         rosi_rapid::write_folder(out_dir, &rapid).map_err(|e| match e {
             rosi_rapid::RapidError::Io { path, source } => JobError::Io { path, source },
@@ -526,6 +521,7 @@ fn write_outputs(
     project: &Project,
     rep: &Report,
     world: &TriMesh,
+    coating_html: &str,
 ) -> Result<Vec<PathBuf>, JobError> {
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     let mut files = Vec::new();
@@ -550,7 +546,10 @@ fn write_outputs(
     files.push(p);
 
     let p = out.join("report.html");
-    let html = report::html(rep, world, Some(project));
+    let html = crate::coating::with_coating_section(
+        &report::html(rep, world, Some(project)),
+        coating_html,
+    );
     rosi_io::mesh::write_atomic(&p, |w| w.write_all(html.as_bytes())).map_err(io_err(&p))?;
     files.push(p);
     Ok(files)

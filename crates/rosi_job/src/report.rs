@@ -537,6 +537,9 @@ pub struct Report {
     /// Cycle time of the cell: sprayer, then dryer (s).
     #[serde(default)]
     pub cycle_time_s: Option<f64>,
+    /// Coating (film thickness, drying dose) per task, simulated over the planned motion.
+    #[serde(default)]
+    pub coating: Vec<rosi_coat::CoatingFigures>,
     /// Every stage, in order, with its status and time.
     pub stages: Vec<StageRecord>,
     /// Stages that are not implemented in this build (nothing was produced for them).
@@ -619,6 +622,7 @@ impl Report {
             segmentation: None,
             paths: Vec::new(),
             motion: Vec::new(),
+            coating: Vec::new(),
             cycle_time_s: None,
             stages: Vec::new(),
             missing_stages: Vec::new(),

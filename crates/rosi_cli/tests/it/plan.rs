@@ -10,13 +10,13 @@ const OUT_FILES: [&str; 4] = [
 ];
 
 #[test]
-fn demo_writes_the_output_folder_and_reports_missing_stages() {
+fn demo_runs_every_stage_and_writes_the_output_folder() {
     let t = TestDir::new();
     let r = t
         .run(&["demo", "--out", "d", "--reproducible"])
         .expect_code(0);
     assert!(r.stdout.contains("results in d"), "{}", r.stdout);
-    assert!(r.stderr.contains("MISSING"), "{}", r.stderr);
+    assert!(!r.stderr.contains("MISSING"), "{}", r.stderr);
     for f in OUT_FILES {
         assert!(t.join("d").join(f).is_file(), "{f}");
     }
@@ -32,10 +32,13 @@ fn demo_writes_the_output_folder_and_reports_missing_stages() {
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    assert!(
-        !missing.contains(&"segment") && !missing.contains(&"export"),
-        "{missing:?}"
-    );
+    assert!(missing.is_empty(), "{missing:?}");
+    // Coating simulation over the planned motion (issue 8): film for the sprayer, dose for the
+    // dryer.
+    let coating = rep["coating"].as_array().unwrap();
+    assert_eq!(coating.len(), 2, "{coating:?}");
+    let html = String::from_utf8(t.read("d/report.html")).unwrap();
+    assert!(html.contains("<h2>Coating</h2>"));
     // Coverage paths for both tasks (issue 6).
     let paths = rep["paths"].as_array().unwrap();
     assert_eq!(paths.len(), 2);
