@@ -3,8 +3,8 @@
 //!
 //! Entry points: [`cover`] (segmentation + tool parameters → [`TaskPath`]), [`ToolParams`]
 //! (from a task's process parameters), [`CoverOptions`]; [`PathFigures`] (the original's table
-//! 8.4: strokes, points, on-part and transition lengths); [`coverage`] (every painted point
-//! within the tool radius of a stroke?); [`slice`] (plane/mesh intersection);
+//! 8.4: strokes, points, on-part and transition lengths); [`coverage`](mod@coverage) (every painted point
+//! within the tool radius of a stroke?); [`slice`](mod@slice) (plane/mesh intersection);
 //! [`TransitionPlanner`]; [`order`] (the patch-ordering TSP).
 //!
 //! Method (the original's chapter 5.2, with its weak spots fixed):
