@@ -458,7 +458,15 @@ pub fn plan(
     })?;
     let coating = timer.run(Stage::Simulate, || {
         let trajectories: Vec<_> = cell.robots.iter().map(|r| r.trajectory.clone()).collect();
-        crate::coating::simulate_stage(project, &world, &trajectories)
+        if trajectories.is_empty() {
+            return Ok((
+                None,
+                StageStatus::Skipped {
+                    reason: "no motion was planned (no task enabled)".into(),
+                },
+            ));
+        }
+        crate::coating::simulate_stage(project, &world, &trajectories).map(|(c, s)| (Some(c), s))
     })?;
     let rapid = timer.run(Stage::Export, || {
         let f = rosi_rapid::export(project, &cell, &wobj, &rosi_rapid::RapidOptions::default())
@@ -490,12 +498,18 @@ pub fn plan(
         .map(report::MotionFigures::from_plan)
         .collect();
     rep.cycle_time_s = Some(report::round(cell.cycle_time, 3));
-    rep.coating = crate::coating::figures(&coating);
+    rep.coating = coating
+        .as_ref()
+        .map(crate::coating::figures)
+        .unwrap_or_default();
     rep.stages.clone_from(&timer.stages);
     rep.warnings = warnings.items().to_vec();
     timer.progress.stage_started(Stage::Write);
     let t = Instant::now();
-    let coating_html = crate::coating::html_section(&world, &coating);
+    let coating_html = coating
+        .as_ref()
+        .map(|c| crate::coating::html_section(&world, c))
+        .unwrap_or_default();
     let mut files = write_outputs(out_dir, project, &rep, &world, &coating_html)?;
     files.extend(
         rosi_rapid::write_folder(out_dir, &rapid).map_err(|e| match e {
@@ -546,10 +560,10 @@ fn write_outputs(
     files.push(p);
 
     let p = out.join("report.html");
-    let html = crate::coating::with_coating_section(
-        &report::html(rep, world, Some(project)),
-        coating_html,
-    );
+    let mut html = report::html(rep, world, Some(project));
+    if !coating_html.is_empty() {
+        html = crate::coating::with_coating_section(&html, coating_html);
+    }
     rosi_io::mesh::write_atomic(&p, |w| w.write_all(html.as_bytes())).map_err(io_err(&p))?;
     files.push(p);
     Ok(files)
