@@ -28,6 +28,7 @@
 //! # Ok::<(), rosi_core::mesh::MeshError>(())
 //! ```
 
+pub mod geom;
 pub mod ids;
 pub mod math;
 pub mod mesh;
