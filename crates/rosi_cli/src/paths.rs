@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Context};
-use rosi_cell::{Project, WorkpieceSource};
 use rosi_core::mesh::repair::{self, RepairOptions};
 use rosi_core::units::LengthUnit;
 use rosi_core::Warnings;
@@ -29,21 +28,12 @@ pub struct PathsArgs {
 }
 
 pub fn run_paths(args: &PathsArgs) -> anyhow::Result<ExitCode> {
-    let mut project = match &args.project {
-        Some(p) => rosi_io::project::load(p)?,
-        None => Project::default(),
-    };
-    if let Some(w) = &args.workpiece {
-        if !w.exists() {
-            bail!("{}: no such workpiece file", w.display());
-        }
-        project.workpiece.source = WorkpieceSource::File {
-            path: w.clone(),
-            units: args.units,
-        };
-    } else if args.project.is_none() {
-        bail!("give --workpiece FILE or --project FILE");
-    }
+    let project = crate::plan::project_from_args(
+        args.project.as_deref(),
+        args.workpiece.as_deref(),
+        args.units,
+        "give --workpiece FILE or --project FILE",
+    )?;
     project.validate().context("project")?;
     let mut warnings = Warnings::new();
     let loaded = rosi_job::load_workpiece(

@@ -64,22 +64,39 @@ pub fn run_demo(args: &DemoArgs) -> anyhow::Result<ExitCode> {
     )
 }
 
-pub fn run_plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
-    let mut project = match &args.project {
-        Some(p) => rosi_io::project::load(p)?,
+/// The project of `plan`/`paths`: the project file (or the default cell) with `--workpiece`
+/// replacing its workpiece; `missing` is the error when neither is given.
+pub(crate) fn project_from_args(
+    project: Option<&Path>,
+    workpiece: Option<&Path>,
+    units: LengthUnit,
+    missing: &str,
+) -> anyhow::Result<Project> {
+    let mut p = match project {
+        Some(f) => rosi_io::project::load(f)?,
         None => Project::default(),
     };
-    if let Some(w) = &args.workpiece {
+    if let Some(w) = workpiece {
         if !w.exists() {
             bail!("{}: no such workpiece file", w.display());
         }
-        project.workpiece.source = WorkpieceSource::File {
-            path: w.clone(),
-            units: args.units,
+        p.workpiece.source = WorkpieceSource::File {
+            path: w.to_path_buf(),
+            units,
         };
-    } else if args.project.is_none() {
-        bail!("give --workpiece FILE or --project FILE (or run `rosi3d demo`)");
+    } else if project.is_none() {
+        bail!("{missing}");
     }
+    Ok(p)
+}
+
+pub fn run_plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
+    let project = project_from_args(
+        args.project.as_deref(),
+        args.workpiece.as_deref(),
+        args.units,
+        "give --workpiece FILE or --project FILE (or run `rosi3d demo`)",
+    )?;
     let out = args.out.clone().unwrap_or_else(|| {
         let stem = match &project.workpiece.source {
             WorkpieceSource::File { path, .. } => path
