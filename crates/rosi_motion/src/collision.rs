@@ -17,6 +17,11 @@ impl CollisionCheck for Scene {
             .is_some_and(|r| self.check_pose(r, joints).is_free())
     }
 
+    fn collision_of(&self, robot: usize, joints: &Joints) -> Option<String> {
+        let r = index(robot).filter(|r| r.get() < self.robot_count())?;
+        self.check_pose(r, joints).collision.map(|c| c.to_string())
+    }
+
     /// The samples joined by joint interpolation, checked by the scene's own conservative
     /// sampling (no body point moves more than its step between checks).
     fn motion_free(&self, robot: usize, samples: &[Joints]) -> bool {

@@ -78,6 +78,12 @@ pub trait CollisionCheck: Sync {
     fn motion_free(&self, robot: usize, samples: &[Joints]) -> bool {
         samples.iter().all(|j| self.pose_free(robot, j))
     }
+
+    /// What robot `robot` at `joints` runs into, in words (e.g. "robot 1 link 6 hits the
+    /// table"), for the reasons of unreachable targets; `None` when free or not known.
+    fn collision_of(&self, _robot: usize, _joints: &Joints) -> Option<String> {
+        None
+    }
 }
 
 /// A [`CollisionCheck`] that finds no collisions (kinematics only).

@@ -156,6 +156,7 @@ fn build_nodes(
             let mut sols = IkSolutions::new();
             let mut first_err = None;
             let mut colliding = 0usize;
+            let mut hits: std::collections::BTreeMap<String, usize> = Default::default();
             for &a in &angles {
                 let f = rotate_about_z(&rung.frame, a);
                 match ctx.ik(&f, opts, &mut sols) {
@@ -169,6 +170,9 @@ fn build_nodes(
                                 });
                             } else {
                                 colliding += 1;
+                                if let Some(what) = coll.collision_of(ctx.index, &s.joints) {
+                                    *hits.entry(what).or_default() += 1;
+                                }
                             }
                         }
                     }
@@ -181,7 +185,22 @@ fn build_nodes(
             }
             let reason = if nodes.is_empty() {
                 Some(if colliding > 0 {
-                    format!("every one of {colliding} configurations collides")
+                    // The most frequent collision first (ties by text, deterministic).
+                    let mut h: Vec<_> = hits.into_iter().collect();
+                    h.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+                    let what: Vec<String> = h
+                        .iter()
+                        .take(2)
+                        .map(|(w, n)| format!("{w} ({n})"))
+                        .collect();
+                    if what.is_empty() {
+                        format!("every one of {colliding} configurations collides")
+                    } else {
+                        format!(
+                            "every one of {colliding} configurations collides: {}",
+                            what.join(", ")
+                        )
+                    }
                 } else {
                     first_err.map_or_else(|| "no IK solution".to_owned(), |e| reason_of(&e))
                 })

@@ -158,3 +158,53 @@ fn the_collision_scene_is_a_collision_check() {
     let down = Joints::from_degrees([0.0, 60.0, 40.0, 0.0, 30.0, 0.0]);
     assert!(!scene.motion_free(0, &[home, down]));
 }
+
+/// A collision check that forbids every pose with axis 1 beyond ±20° and says so.
+struct Wall;
+
+impl rosi_motion::CollisionCheck for Wall {
+    fn pose_free(&self, _robot: usize, j: &Joints) -> bool {
+        j.0[0].abs() <= 20f64.to_radians()
+    }
+
+    fn collision_of(&self, robot: usize, j: &Joints) -> Option<String> {
+        (!self.pose_free(robot, j)).then(|| "robot 1 link 3 hits a test wall".to_owned())
+    }
+}
+
+#[test]
+fn colliding_targets_name_what_they_hit() {
+    // The stroke lies 90° to the side of the robot: every configuration needs axis 1 near ±90°.
+    let project = Project::default();
+    let pt = |y: f64| {
+        let s = Point3::new(-1.4, y, 0.9);
+        PathPoint {
+            tcp: s + Vector3::z() * 0.15,
+            dir: -Vector3::z(),
+            surface: s,
+            on_part: true,
+        }
+    };
+    let path = TaskPath {
+        task: "T_ROB1".into(),
+        standoff: 0.15,
+        speed: 0.2,
+        tool_radius: 0.05,
+        segments: vec![PathSegment {
+            kind: SegmentKind::Stroke,
+            patch: None,
+            tool_on: true,
+            points: (0..=10).map(|i| pt(1.0 + 0.01 * f64::from(i))).collect(),
+        }],
+    };
+    let plan = plan_robot(&project, 0, &path, &Wall, &MotionOptions::default()).unwrap();
+    assert!(!plan.unreachable.is_empty());
+    for u in &plan.unreachable {
+        assert!(
+            u.reason
+                .contains("collides: robot 1 link 3 hits a test wall ("),
+            "{}",
+            u.reason
+        );
+    }
+}
