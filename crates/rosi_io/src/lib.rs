@@ -1,6 +1,8 @@
-//! RoSi3D I/O layer: mesh files ([`mesh`]: STL, OBJ, PLY) and the project file ([`project`]).
+//! RoSi3D I/O layer: mesh files ([`mesh`]: STL, OBJ, PLY), the project file ([`project`]) and
+//! the path file ([`paths_file`]).
 //! Readers take `impl Read`, writers `impl Write`; path helpers are thin wrappers; saves are
 //! atomic. Errors name the file, the place and what is wrong.
 
 pub mod mesh;
+pub mod paths_file;
 pub mod project;

@@ -8,4 +8,5 @@ mod mesh_obj;
 mod mesh_ply;
 mod mesh_roundtrip;
 mod mesh_stl;
+mod paths_file;
 mod project;
