@@ -41,6 +41,7 @@
 //! assert!(coverage(&cube, &seg, &path, 0.01).is_complete());
 //! ```
 
+pub mod clearance;
 pub mod coverage;
 pub mod grid;
 pub mod order;
@@ -145,6 +146,9 @@ pub struct CoverOptions {
     pub max_direct_link: f64,
     /// Patch ordering (the TSP over patches with four traversals each).
     pub order: order::OrderOptions,
+    /// Nozzle clearance in concave corners: stroke points too close to the part get their
+    /// spray direction tilted ([`clearance::keep_clearance`]).
+    pub clearance: clearance::ClearanceOptions,
 }
 
 impl Default for CoverOptions {
@@ -160,6 +164,7 @@ impl Default for CoverOptions {
             clearance_tolerance: 0.1,
             max_direct_link: 2.5,
             order: order::OrderOptions::default(),
+            clearance: clearance::ClearanceOptions::default(),
         }
     }
 }
@@ -254,7 +259,9 @@ pub fn rasters(
         tool,
         opts,
     };
-    seg.patches.iter().filter_map(|p| ctx.raster(p)).collect()
+    let mut out: Vec<PatchRaster> = seg.patches.iter().filter_map(|p| ctx.raster(p)).collect();
+    let _ = clearance::keep_clearance(mesh, &mut out, tool.standoff, &opts.clearance);
+    out
 }
 
 /// Order the `rasters` (four traversals per patch: sweep direction × start side), link their

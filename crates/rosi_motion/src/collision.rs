@@ -1,6 +1,6 @@
 //! The collision scene of `rosi_collision` as the search's [`CollisionCheck`].
 
-use rosi_collision::{RobotIndex, Scene};
+use rosi_collision::{MotionFault, RobotIndex, Scene};
 use rosi_robot::Joints;
 
 use crate::CollisionCheck;
@@ -10,16 +10,21 @@ fn index(robot: usize) -> Option<RobotIndex> {
 }
 
 impl CollisionCheck for Scene {
-    /// The robot against the part, the table, the floor, itself and the other robot at home.
+    /// The robot against the part, the table, the floor, itself and the other robot at home,
+    /// with the margins of a motion check (half a step on the clearance): a target accepted here
+    /// is not rejected again by the check of every motion into it.
     fn pose_free(&self, robot: usize, joints: &Joints) -> bool {
         index(robot)
             .filter(|r| r.get() < self.robot_count())
-            .is_some_and(|r| self.check_pose(r, joints).is_free())
+            .is_some_and(|r| self.check_path(r, std::slice::from_ref(joints)).is_free())
     }
 
     fn collision_of(&self, robot: usize, joints: &Joints) -> Option<String> {
         let r = index(robot).filter(|r| r.get() < self.robot_count())?;
-        self.check_pose(r, joints).collision.map(|c| c.to_string())
+        match self.check_path(r, std::slice::from_ref(joints)).fault? {
+            MotionFault::Collision { collision, .. } => Some(collision.to_string()),
+            other => Some(format!("{other:?}")),
+        }
     }
 
     /// The samples joined by joint interpolation, checked by the scene's own conservative
