@@ -22,7 +22,8 @@ pub struct PathsArgs {
     /// Length unit of a mesh workpiece file (CAD files carry their own).
     #[arg(long, default_value = "mm")]
     pub units: LengthUnit,
-    /// Output folder: `paths.json` (world frame, metres) is written there.
+    /// Output folder: `paths.json` (world frame, metres; `rosi3d plan --paths` reads it) is
+    /// written there.
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -48,8 +49,18 @@ pub fn run_paths(args: &PathsArgs) -> anyhow::Result<ExitCode> {
     if mesh.is_empty() {
         bail!("{}: no usable triangles", loaded.description);
     }
+    // The same preparation as `rosi3d plan`, so that `plan --paths` accepts the file.
+    if project.prepare.remesh {
+        mesh = rosi_mesh_prep::remesh(
+            &mesh,
+            &rosi_job::pipeline::remesh_options(&project),
+            &mut warnings,
+        )
+        .with_context(|| format!("{}: remesh", loaded.description))?
+        .0;
+    }
     let wobj = rosi_job::place_workpiece(&mesh, &project);
-    let mut world = mesh;
+    let mut world = mesh.clone();
     world.transform(|p| wobj * p, |n| wobj.rotation * n);
     let seg = rosi_segment::segment(
         &world,
@@ -100,21 +111,15 @@ pub fn run_paths(args: &PathsArgs) -> anyhow::Result<ExitCode> {
             f.total_length
         );
     }
-    let doc = serde_json::json!({
-        "schema": 1,
-        "units": "m",
-        "frame": "world",
-        "workpiece": loaded.description,
-        "figures": figures,
-        "paths": paths,
-    });
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
     let file = args.out.join("paths.json");
-    let mut text = serde_json::to_string_pretty(&doc)?;
-    text.push('\n');
-    rosi_io::mesh::write_atomic(&file, |w| w.write_all(text.as_bytes()))
-        .with_context(|| format!("{}: cannot write", file.display()))?;
+    let doc = rosi_io::paths_file::PathsFile::new(
+        rosi_io::paths_file::WorkpieceKey::new(&mesh, &wobj),
+        loaded.description,
+        paths,
+    );
+    rosi_io::paths_file::save(&file, &doc)?;
     println!("results in {}:", args.out.display());
     println!("  {}", file.display());
     Ok(ExitCode::SUCCESS)

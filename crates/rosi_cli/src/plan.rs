@@ -42,6 +42,10 @@ pub struct PlanArgs {
     /// CAD import time limit in seconds.
     #[arg(long, default_value_t = 120.0)]
     pub cad_timeout: f64,
+    /// Plan from saved paths (`paths.json` of `rosi3d paths` or an earlier plan) instead of
+    /// new ones; refused unless they were planned for this workpiece and placement.
+    #[arg(long)]
+    pub paths: Option<PathBuf>,
 }
 
 /// Arguments of `rosi3d new`.
@@ -114,6 +118,7 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
             timeout: std::time::Duration::from_secs_f64(args.cad_timeout),
             ..Default::default()
         },
+        paths_file: args.paths.clone(),
         ..Default::default()
     };
     run(&project, &out, args.reproducible, &opts)

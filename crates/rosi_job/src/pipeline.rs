@@ -150,6 +150,9 @@ pub struct PlanOptions {
     pub reproducible: bool,
     /// CAD import settings (deflections, time limit, worker).
     pub cad: CadImportOptions,
+    /// Plan from the paths of this path file (`paths.json`) instead of ordering new ones; it
+    /// must have been planned for the same workpiece mesh, placement and enabled tasks.
+    pub paths_file: Option<PathBuf>,
 }
 
 /// Why a job could not run. [`JobError::exit_code`] maps it onto the CLI contract.
@@ -435,6 +438,10 @@ pub fn plan(
     };
     // The coverage path of every enabled task, for the motion stage.
     let paths: Vec<rosi_core::path::TaskPath> = timer.run(Stage::Order, || {
+        if let Some(f) = &opts.paths_file {
+            let key = rosi_io::paths_file::WorkpieceKey::new(&mesh, &wobj);
+            return load_paths(f, &key, project);
+        }
         let (r, tools, o) = &rasters;
         let p = r
             .iter()
@@ -511,6 +518,14 @@ pub fn plan(
         .map(|c| crate::coating::html_section(&world, c))
         .unwrap_or_default();
     let mut files = write_outputs(out_dir, project, &rep, &world, &coating_html)?;
+    let p = out_dir.join("paths.json");
+    let doc = rosi_io::paths_file::PathsFile::new(
+        rosi_io::paths_file::WorkpieceKey::new(&mesh, &wobj),
+        loaded.description.clone(),
+        paths,
+    );
+    rosi_io::paths_file::save(&p, &doc).map_err(|e| JobError::Input(e.to_string()))?;
+    files.push(p);
     files.extend(
         rosi_rapid::write_folder(out_dir, &rapid).map_err(|e| match e {
             rosi_rapid::RapidError::Io { path, source } => JobError::Io { path, source },
@@ -521,6 +536,37 @@ pub fn plan(
         .progress
         .stage_finished(Stage::Write, &StageStatus::Done, t.elapsed().as_secs_f64());
     Ok(PlanOutcome { report: rep, files })
+}
+
+/// The paths of a path file for the order stage: checked against the workpiece (`key`) and the
+/// project's enabled tasks.
+fn load_paths(
+    file: &Path,
+    key: &rosi_io::paths_file::WorkpieceKey,
+    project: &Project,
+) -> Result<(Vec<rosi_core::path::TaskPath>, StageStatus), JobError> {
+    let doc =
+        rosi_io::paths_file::load_checked(file, key).map_err(|e| JobError::Input(e.to_string()))?;
+    let want: Vec<&str> = project
+        .tasks
+        .iter()
+        .filter(|t| t.enabled)
+        .map(|t| t.task.as_str())
+        .collect();
+    let have: Vec<&str> = doc.paths.iter().map(|p| p.task.as_str()).collect();
+    if want != have {
+        return Err(JobError::Input(format!(
+            "{}: the paths are for the tasks [{}], the project enables [{}]",
+            file.display(),
+            have.join(", "),
+            want.join(", ")
+        )));
+    }
+    let reason = format!(
+        "the paths were loaded from {} (same workpiece mesh and placement)",
+        file.display()
+    );
+    Ok((doc.paths, StageStatus::Skipped { reason }))
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> JobError + '_ {

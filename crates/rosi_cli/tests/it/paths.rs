@@ -32,3 +32,109 @@ fn paths_without_a_workpiece_is_bad_input() {
         .expect_code(2);
     assert!(r.stderr.contains("missing.stl"), "{}", r.stderr);
 }
+
+#[test]
+fn plan_from_saved_paths_checks_workpiece_and_placement() {
+    let t = TestDir::new();
+    t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.stl"])
+        .expect_code(0);
+    t.run(&["paths", "--workpiece", "cube.stl", "--out", "p"])
+        .expect_code(0);
+    let r = t
+        .run(&[
+            "plan",
+            "--workpiece",
+            "cube.stl",
+            "--paths",
+            "p/paths.json",
+            "--out",
+            "o",
+        ])
+        .expect_code(0);
+    assert!(r.stdout.contains("o/paths.json"), "{}", r.stdout);
+    // The plan used (and wrote back) exactly the saved paths.
+    assert_eq!(t.json("o/paths.json"), t.json("p/paths.json"));
+    let rep = t.json("o/report.json");
+    let order = rep["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["stage"] == "order")
+        .unwrap();
+    assert_eq!(order["status"], "skipped", "{order}");
+
+    // Another mesh: refused with exit code 2, naming the file and the mesh.
+    t.run(&["shape", "cube", "--triangles", "3000", "-o", "cube3.stl"])
+        .expect_code(0);
+    let r = t
+        .run(&[
+            "plan",
+            "--workpiece",
+            "cube3.stl",
+            "--paths",
+            "p/paths.json",
+            "--out",
+            "o3",
+        ])
+        .expect_code(2);
+    assert!(
+        r.stderr
+            .contains("p/paths.json: the paths were planned for another workpiece"),
+        "{}",
+        r.stderr
+    );
+    assert!(
+        r.stderr.contains("the workpiece mesh differs"),
+        "{}",
+        r.stderr
+    );
+
+    // Another placement (the table 50 mm higher).
+    t.run(&["new", "proj.toml"]).expect_code(0);
+    let text = std::fs::read_to_string(t.join("proj.toml")).unwrap();
+    let higher = text.replacen(
+        "pos_mm = [0.0, 0.0, 800.0]",
+        "pos_mm = [0.0, 0.0, 850.0]",
+        1,
+    );
+    assert_ne!(higher, text);
+    std::fs::write(t.join("proj.toml"), higher).unwrap();
+    let r = t
+        .run(&[
+            "plan",
+            "--project",
+            "proj.toml",
+            "--workpiece",
+            "cube.stl",
+            "--paths",
+            "p/paths.json",
+            "--out",
+            "o4",
+        ])
+        .expect_code(2);
+    assert!(r.stderr.contains("the placement differs"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("(0.000, 0.000, 850.000) mm"),
+        "{}",
+        r.stderr
+    );
+
+    // A corrupt file: file, line and column.
+    std::fs::write(
+        t.join("bad.json"),
+        "{\n  \"schema\": 1,\n  \"kind\": 3\n}\n",
+    )
+    .unwrap();
+    let r = t
+        .run(&[
+            "plan",
+            "--workpiece",
+            "cube.stl",
+            "--paths",
+            "bad.json",
+            "--out",
+            "o5",
+        ])
+        .expect_code(2);
+    assert!(r.stderr.contains("bad.json:3:"), "{}", r.stderr);
+}
