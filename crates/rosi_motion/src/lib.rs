@@ -141,9 +141,22 @@ pub struct MotionOptions {
     pub transit_zone_mm: u16,
     /// Rounds of search → verify → ban failing edges. Default 4.
     pub search_rounds: usize,
+    /// Targets without a free configuration are tried again with the spray direction tilted
+    /// about the aim point, in steps of this angle (rad). Default 10°.
+    pub tilt_step: f64,
+    /// Largest such tilt (rad); 0 disables tilting. Default 20° (the default angle tolerance).
+    pub max_tilt: f64,
+    /// Directions of the tilt per step. Default 8.
+    pub tilt_azimuths: usize,
     /// Gaps between consecutive segments shorter than this are joined directly (m).
     /// Default 1 mm.
     pub join_gap: f64,
+    /// Quantisation of the TCP speed of tool-on moves over curved surfaces, percent of the
+    /// process speed ([`SpeedRef::ProcessScaled`]); 0 keeps the process speed on every
+    /// stroke (the TCP, not the aim point, at the process speed). Default 5.
+    pub speed_step_percent: u16,
+    /// Bounds of that scaling, percent of the process speed. Default `[25, 400]`.
+    pub speed_scale_percent: [u16; 2],
     /// IK tolerances.
     pub ik: IkOptions,
 }
@@ -167,7 +180,12 @@ impl Default for MotionOptions {
             process_zone_mm: 1,
             transit_zone_mm: 10,
             search_rounds: 4,
+            tilt_step: 10f64.to_radians(),
+            max_tilt: 20f64.to_radians(),
+            tilt_azimuths: 8,
             join_gap: 0.001,
+            speed_step_percent: 5,
+            speed_scale_percent: [25, 400],
             ik: IkOptions::default(),
         }
     }
@@ -223,6 +241,12 @@ pub enum MovePurpose {
 pub enum SpeedRef {
     /// The task's process speed (strokes, links).
     Process,
+    /// This many percent of the task's process speed: strokes over curved surfaces, where the
+    /// TCP at the stand-off travels farther (convex) or less far (concave) than the aim point
+    /// on the surface; the TCP speed is scaled by the ratio of TCP-path to surface-path length
+    /// of the move (quantised, [`MotionOptions::speed_step_percent`]) so that the aim point
+    /// moves at the process speed.
+    ProcessScaled(u16),
     /// [`MotionOptions::transit_speed`] (linear moves with the tool off).
     Transit,
     /// [`MotionOptions::joint_move_speed`] (joint moves).

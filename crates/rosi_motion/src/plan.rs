@@ -52,6 +52,38 @@ fn is_transit(kind: SegmentKind) -> bool {
     matches!(kind, SegmentKind::Transition | SegmentKind::Approach)
 }
 
+/// The speed of a tool-on move through `points` (the path points from its start to its end):
+/// the process speed scaled by the ratio of the TCP-path length to the surface-path length,
+/// so that the aim point on the surface moves at the process speed (on a sphere or cylinder
+/// of radius ρ at stand-off h the ratio is (ρ + h)/ρ along the curvature), quantised to
+/// [`MotionOptions::speed_step_percent`] and bounded by
+/// [`MotionOptions::speed_scale_percent`]. [`SpeedRef::Process`] when the rounded ratio is
+/// 100 %, the step is 0, or the surface path is degenerate.
+pub(crate) fn aim_speed(points: &[rosi_core::path::PathPoint], opts: &MotionOptions) -> SpeedRef {
+    let step = f64::from(opts.speed_step_percent);
+    if step <= 0.0 || points.len() < 2 {
+        return SpeedRef::Process;
+    }
+    let (mut tcp, mut surf) = (0.0, 0.0);
+    for w in points.windows(2) {
+        tcp += (w[1].tcp - w[0].tcp).norm();
+        surf += (w[1].surface - w[0].surface).norm();
+    }
+    if !(surf > 1e-9 && tcp.is_finite()) {
+        return SpeedRef::Process;
+    }
+    let [lo, hi] = opts.speed_scale_percent;
+    let pct = ((100.0 * tcp / surf / step).round() * step)
+        .clamp(f64::from(lo.max(1)), f64::from(hi.max(lo.max(1))));
+    // In range of u16 by the clamp.
+    let pct = pct as u16;
+    if pct == 100 {
+        SpeedRef::Process
+    } else {
+        SpeedRef::ProcessScaled(pct)
+    }
+}
+
 /// The rungs of a task's program: home, approach, segments (reduced), retract, home.
 fn build_specs(
     path: &TaskPath,
@@ -155,12 +187,19 @@ fn build_specs(
             }
         }
         let purpose = purpose_of(seg.kind);
-        let speed = if seg.tool_on || !is_transit(seg.kind) {
+        let base_speed = if seg.tool_on || !is_transit(seg.kind) {
             SpeedRef::Process
         } else {
             SpeedRef::Transit
         };
+        let mut start = 0;
         for piece in reduce(&seg.points, reduce_opts) {
+            let speed = if seg.tool_on {
+                aim_speed(&seg.points[start..=piece.end()], opts)
+            } else {
+                base_speed
+            };
+            start = piece.end();
             match piece {
                 Piece::Line { end } => {
                     specs.push(lin(frames[end], purpose, seg.tool_on, Some(si), speed));
@@ -232,6 +271,7 @@ pub fn plan_robot(
         base: &setup.base,
         tool: &setup.tool.tcp,
         index: robot,
+        pivot: path.standoff.max(0.0),
     };
     let reduce_opts = ReduceOptions {
         linear_deviation: settings.linear_deviation,
@@ -253,6 +293,7 @@ pub fn plan_robot(
     let inv_speed: [f64; 6] = std::array::from_fn(|i| 1.0 / speeds[i]);
     let tcp_speed = |s: SpeedRef| match s {
         SpeedRef::Process => process_speed,
+        SpeedRef::ProcessScaled(pct) => process_speed * f64::from(pct) / 100.0,
         SpeedRef::Transit => opts.transit_speed,
         SpeedRef::Joint => opts.joint_move_speed,
     };
@@ -269,7 +310,7 @@ pub fn plan_robot(
         let waypoint = |i: usize| Waypoint {
             pose: sol.chosen[i].map_or(specs[i].rung.frame, |nd| match specs[i].rung.fixed {
                 Some(j) => ctx.tcp(&j),
-                None => crate::targets::rotate_about_z(&specs[i].rung.frame, nd.angle),
+                None => nd.pose,
             }),
             joints: sol.chosen[i].map(|nd| nd.joints),
             conf: sol.chosen[i].map(|nd| nd.conf),
@@ -550,5 +591,120 @@ pub fn schedule(project: &Project, mut robots: Vec<RobotPlan>) -> CellPlan {
         robots,
         order,
         cycle_time: t,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "tests")]
+
+    use super::*;
+    use rosi_core::math::Point3;
+    use rosi_core::path::{PathPoint, PathSegment};
+
+    /// Points of a stroke around a cylinder of radius `rho` (axis y through (0, 0, z0)),
+    /// the TCP at stand-off `h` along the normal: convex (`sign` = 1, outside) or concave
+    /// (`sign` = −1, inside a pipe, the normal towards the axis).
+    fn arc(rho: f64, h: f64, sign: f64, z0: f64) -> Vec<PathPoint> {
+        (0..=30)
+            .map(|k| {
+                let th = -0.5 + f64::from(k) / 30.0;
+                let radial = Vector3::new(th.sin(), 0.0, th.cos());
+                let surface = Point3::new(0.0, 0.0, z0) + radial * rho;
+                let n = radial * sign;
+                PathPoint {
+                    tcp: surface + n * h,
+                    dir: -n,
+                    surface,
+                    on_part: true,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn aim_speed_is_the_curvature_ratio_in_five_percent_steps() {
+        let o = MotionOptions::default();
+        // Convex ρ = 0.2, h = 0.15: (ρ + h)/ρ = 1.75.
+        assert_eq!(
+            aim_speed(&arc(0.2, 0.15, 1.0, 0.0), &o),
+            SpeedRef::ProcessScaled(175)
+        );
+        // Concave ρ = 0.5, h = 0.15: (ρ − h)/ρ = 0.7.
+        assert_eq!(
+            aim_speed(&arc(0.5, 0.15, -1.0, 0.0), &o),
+            SpeedRef::ProcessScaled(70)
+        );
+        // Flat (huge radius): the process speed.
+        assert_eq!(aim_speed(&arc(1e4, 0.15, 1.0, 0.0), &o), SpeedRef::Process);
+        // Switched off, and bounded.
+        let off = MotionOptions {
+            speed_step_percent: 0,
+            ..o
+        };
+        assert_eq!(
+            aim_speed(&arc(0.2, 0.15, 1.0, 0.0), &off),
+            SpeedRef::Process
+        );
+        assert_eq!(
+            aim_speed(&arc(0.01, 0.15, 1.0, 0.0), &o),
+            SpeedRef::ProcessScaled(400)
+        );
+    }
+
+    #[test]
+    fn strokes_over_a_dome_are_timed_at_the_aim_point_speed() {
+        // A stroke over a convex cylinder ρ = 0.2 m on the table, 0.15 m stand-off: the moves
+        // get 175 % of the process speed and the tool-on time is the surface length / v.
+        let project = Project::default();
+        let t = &project.tasks[0];
+        let rho = 0.2;
+        let pts = arc(rho, t.standoff, 1.0, 0.8 + 0.035 - rho + 0.1);
+        let path = TaskPath {
+            task: t.task.clone(),
+            standoff: t.standoff,
+            speed: t.speed,
+            tool_radius: t.tool_radius,
+            segments: vec![PathSegment {
+                kind: SegmentKind::Stroke,
+                patch: None,
+                tool_on: true,
+                points: pts,
+            }],
+        };
+        let plan = plan_robot(
+            &project,
+            0,
+            &path,
+            &crate::NoCollisions,
+            &MotionOptions::default(),
+        )
+        .unwrap();
+        assert!(plan.unreachable.is_empty(), "{:?}", plan.unreachable);
+        let strokes: Vec<_> = plan
+            .moves
+            .iter()
+            .filter(|m| m.purpose == MovePurpose::Stroke)
+            .collect();
+        assert!(!strokes.is_empty());
+        for m in &strokes {
+            assert_eq!(m.speed, SpeedRef::ProcessScaled(175), "{m:?}");
+        }
+        // Tool-on time from the trajectory: surface arc 1 rad × ρ at the process speed (1 s;
+        // 1.75 s at the plain TCP speed), plus at most the corner allowances at the ends
+        // (v/(2a) each at 1.75 v).
+        let s = &plan.trajectory.samples;
+        let on: f64 = s
+            .windows(2)
+            .filter(|w| w[0].tool_on)
+            .map(|w| w[1].t - w[0].t)
+            .sum();
+        let v_tcp = 1.75 * t.speed;
+        let cruise = rho / t.speed;
+        let slack = v_tcp / MotionOptions::default().tcp_accel;
+        assert!(
+            on > 0.99 * cruise && on < cruise + slack,
+            "{on} vs {cruise}"
+        );
     }
 }

@@ -164,11 +164,24 @@ impl Lines {
     }
 }
 
-fn speed_name(s: SpeedRef) -> &'static str {
+/// The speeddata name of a speed: `vProcess`, `vTransit`, `vJoint`, and `vProcNNN` for NNN %
+/// of the process speed (strokes over curved surfaces).
+fn speed_name(s: SpeedRef) -> String {
     match s {
-        SpeedRef::Process => "vProcess",
-        SpeedRef::Transit => "vTransit",
-        SpeedRef::Joint => "vJoint",
+        SpeedRef::Process => "vProcess".into(),
+        SpeedRef::ProcessScaled(pct) => format!("vProc{pct}"),
+        SpeedRef::Transit => "vTransit".into(),
+        SpeedRef::Joint => "vJoint".into(),
+    }
+}
+
+/// The TCP speed of `s` in m/s for a task with `process` speed.
+fn speed_value(s: SpeedRef, process: f64, opts: &RapidOptions) -> f64 {
+    match s {
+        SpeedRef::Process => process,
+        SpeedRef::ProcessScaled(pct) => process * f64::from(pct) / 100.0,
+        SpeedRef::Transit => opts.transit_speed,
+        SpeedRef::Joint => opts.joint_speed,
     }
 }
 
@@ -484,6 +497,32 @@ fn export_task(
         1,
         &format!("CONST speeddata vProcess := {};", speeddata(process_speed)),
     );
+    let mut scaled: Vec<u16> = body
+        .iter()
+        .filter_map(|m| match m.speed {
+            SpeedRef::ProcessScaled(p) => Some(p),
+            _ => None,
+        })
+        .collect();
+    scaled.sort_unstable();
+    scaled.dedup();
+    if !scaled.is_empty() {
+        l.push(
+            1,
+            "! vProcNNN: NNN % of vProcess, so that the aim point on curved surfaces moves at vProcess.",
+        );
+    }
+    for p in scaled {
+        let s = SpeedRef::ProcessScaled(p);
+        l.push(
+            1,
+            &format!(
+                "CONST speeddata {} := {};",
+                speed_name(s),
+                speeddata(speed_value(s, process_speed, opts))
+            ),
+        );
+    }
     l.push(
         1,
         &format!(
@@ -582,7 +621,11 @@ fn export_task(
                 .ok_or_else(|| err("move names out of step"))?;
             (Some(n.target.clone()), n.via.clone())
         };
-        entries.push(motion_file::entry(m, target, via, wobj)?);
+        let speed = (
+            speed_name(m.speed),
+            speed_value(m.speed, process_speed, opts),
+        );
+        entries.push(motion_file::entry(m, target, via, wobj, speed)?);
     }
     let mf = MotionFile::new(project, setup, plan, wobj, &opts.wobj_name, entries)?;
     files.push(RapidFile {

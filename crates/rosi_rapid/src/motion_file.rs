@@ -85,6 +85,13 @@ pub struct MotionEntry {
     pub confdata: Option<[i32; 4]>,
     /// The circle point of a `MoveC`.
     pub via: Option<MotionTarget>,
+    /// The speeddata name of the move (`vProcess`, `vProc115`, `vTransit`, `vJoint`); absent
+    /// in files written before it was recorded.
+    #[serde(default)]
+    pub speed: Option<String>,
+    /// Its TCP speed (mm/s).
+    #[serde(default)]
+    pub speed_mm_s: Option<f64>,
     /// Whether the tool is on along this move.
     pub tool_on: bool,
     /// Tool switched on at the start point.
@@ -196,6 +203,7 @@ pub(crate) fn entry(
     target: Option<String>,
     via: Option<String>,
     wobj: &Pose,
+    (speed, speed_m_s): (String, f64),
 ) -> Result<MotionEntry, RapidError> {
     let t = target_of(&m.target, target.clone(), wobj)?;
     let via = match (&m.via, via) {
@@ -222,6 +230,8 @@ pub(crate) fn entry(
         joints_deg: t.joints_deg,
         confdata: t.confdata,
         via,
+        speed: Some(speed),
+        speed_mm_s: Some(r3(speed_m_s * 1e3)),
         tool_on: m.tool_on,
         switch_on: m.switch_on,
         switch_off: m.switch_off,

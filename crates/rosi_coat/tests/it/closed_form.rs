@@ -264,3 +264,70 @@ fn tool_off_intervals_and_bad_trajectories() {
         .to_string();
     assert!(e.contains("sample 1"), "{e}");
 }
+
+/// The film on the centre line of one stroke around a convex cylinder of radius `rho` (axis y,
+/// stroke in the x-z plane, TCP on the circle of radius ρ + h aiming at the axis, its TCP speed
+/// `tcp_speed`), in |θ| < 0.4 rad, far from the stroke ends: (min, max).
+fn cylinder_centre_film(rho: f64, tcp_speed: f64) -> (f64, f64) {
+    // Unrolled grid x = ρθ, mapped onto the cylinder (outward normals: +z at θ = 0).
+    let mesh = plane((-0.12, 0.12), (-0.03, 0.03), 0.003, |p| {
+        let th = p.x / rho;
+        Point3::new(rho * th.sin(), p.y, rho * th.cos())
+    });
+    let opts = SimulationOptions::default();
+    let g = gun();
+    let scene = Scene::new(&mesh, g.footprint.scale(), &opts);
+    let r = rho + H;
+    let n = 240;
+    let th_max = 1.3_f64;
+    let mut samples = Vec::new();
+    for k in 0..=n {
+        let th = -th_max + 2.0 * th_max * f64::from(k) / f64::from(n);
+        let radial = Vector3::new(th.sin(), 0.0, th.cos());
+        samples.push(rosi_core::path::TrajectorySample {
+            t: (th + th_max) * r / tcp_speed,
+            tcp: Point3::origin() + radial * r,
+            dir: -radial,
+            tool_on: k < n,
+        });
+    }
+    let traj = rosi_core::path::Trajectory {
+        task: "T_ROB1".into(),
+        samples,
+    };
+    let field = simulate(&scene, &g.source(), &[&traj], &opts).unwrap();
+    (0..scene.samples.len())
+        .filter(|&i| {
+            let p = scene.samples.points[i];
+            p.y.abs() < 0.003 && p.x.atan2(p.z).abs() < 0.4
+        })
+        .map(|i| field.values[i])
+        .fold((f64::INFINITY, 0.0), |(lo, hi), v| (lo.min(v), hi.max(v)))
+}
+
+#[test]
+fn stroke_over_a_cylinder_at_the_aim_point_speed_gives_the_flat_film() {
+    // The aim point moves at v·ρ/(ρ + h) when the TCP moves at v: the motion planner scales
+    // the TCP speed by (ρ + h)/ρ (SpeedRef::ProcessScaled) so that the aim point moves at the
+    // process speed. Then the film on the stroke's centre line is the flat peak S/v · g(0)
+    // within 5 % (measured: −3.5 % at ρ = 4σ, −1.4 % at ρ = 8σ; part of it is the samples'
+    // distance from the centre line).
+    let g = gun();
+    let flat_peak = g.film_volume_rate() / V * g.footprint.cross_profile(0.0);
+    for rho in [0.1, 0.2] {
+        let (lo, hi) = cylinder_centre_film(rho, V * (rho + H) / rho);
+        for v in [lo, hi] {
+            assert!(
+                (v / flat_peak - 1.0).abs() < 0.05,
+                "ρ = {rho}: centre film {v} vs flat {flat_peak}"
+            );
+        }
+        // At the plain TCP speed the film is (ρ + h)/ρ times too thick.
+        let (lo, _) = cylinder_centre_film(rho, V);
+        let ratio = lo / flat_peak;
+        assert!(
+            (ratio / ((rho + H) / rho) - 1.0).abs() < 0.04,
+            "ρ = {rho}: {ratio}"
+        );
+    }
+}

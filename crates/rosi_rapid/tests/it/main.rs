@@ -376,3 +376,58 @@ fn generated_modules_pass_rapidchecker() {
     );
     assert!(out.status.success(), "rapidchecker failed:\n{msg}");
 }
+
+#[test]
+fn scaled_process_speeds_are_declared_with_their_values() {
+    // Strokes over the dome run faster than vProcess (the TCP at the stand-off travels farther
+    // than the aim point): every vProcNNN used is declared as NNN % of the process speed, and
+    // motion.json records the same speed.
+    let project = Project::default();
+    let files = export(
+        &project,
+        &demo_plan(&project),
+        &wobj(),
+        &RapidOptions::default(),
+    )
+    .unwrap();
+    let main = files
+        .iter()
+        .find(|f| f.path == "T_ROB1/RoSi3D_T_ROB1.mod")
+        .unwrap();
+    let path = files
+        .iter()
+        .find(|f| f.path == "T_ROB1/RoSi3D_T_ROB1_P1.mod")
+        .unwrap();
+    let v = project.tasks[0].speed * 1e3;
+    let mut used: Vec<u16> = path
+        .text
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .filter_map(|w| w.strip_prefix("vProc"))
+        .filter_map(|n| n.parse().ok())
+        .collect();
+    used.sort_unstable();
+    used.dedup();
+    assert!(
+        used.iter().any(|&p| p > 100),
+        "no scaled speed over the dome"
+    );
+    for p in &used {
+        let decl = format!(
+            "CONST speeddata vProc{p} := [{},",
+            rosi_rapid::format::num(v * f64::from(*p) / 100.0, 1)
+        );
+        assert!(main.text.contains(&decl), "{decl} missing");
+    }
+    let motion = files
+        .iter()
+        .find(|f| f.path == "T_ROB1/motion.json")
+        .unwrap();
+    let mf: MotionFile = serde_json::from_str(&motion.text).unwrap();
+    for m in mf.moves.iter().filter(|m| m.reachable) {
+        let name = m.speed.as_deref().unwrap();
+        let mm_s = m.speed_mm_s.unwrap();
+        if let Some(Ok(p)) = name.strip_prefix("vProc").map(str::parse::<f64>) {
+            assert!((mm_s - v * p / 100.0).abs() < 1e-6, "{name}: {mm_s}");
+        }
+    }
+}
