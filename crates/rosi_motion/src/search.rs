@@ -54,6 +54,9 @@ pub struct RobotContext<'a> {
     pub tool: &'a Pose,
     /// Index into `Project::robots` (passed to the collision check).
     pub index: usize,
+    /// Distance along tool z from the TCP to the aim point on the surface (m, the stand-off):
+    /// tilted targets turn about that point so the spray still lands where planned.
+    pub pivot: f64,
 }
 
 impl RobotContext<'_> {
@@ -78,6 +81,9 @@ pub struct Node {
     pub conf: ConfData,
     /// The free rotation about tool z (rad).
     pub angle: f64,
+    /// The TCP frame of this node in the world (the rung's frame turned by `angle`, and
+    /// tilted about the aim point where the untilted frame had no free configuration).
+    pub pose: Pose,
 }
 
 /// Result of interpolating one chosen edge.
@@ -145,6 +151,7 @@ fn build_nodes(
                     joints: j,
                     conf: ctx.model.confdata(&j),
                     angle: 0.0,
+                    pose: ctx.tcp(&j),
                 };
                 return if ok {
                     (vec![node], None)
@@ -157,28 +164,41 @@ fn build_nodes(
             let mut first_err = None;
             let mut colliding = 0usize;
             let mut hits: std::collections::BTreeMap<String, usize> = Default::default();
-            for &a in &angles {
-                let f = rotate_about_z(&rung.frame, a);
-                match ctx.ik(&f, opts, &mut sols) {
-                    Ok(()) => {
-                        for s in &sols {
-                            if coll.pose_free(ctx.index, &s.joints) {
-                                nodes.push(Node {
-                                    joints: s.joints,
-                                    conf: s.conf,
-                                    angle: a,
-                                });
-                            } else {
-                                colliding += 1;
-                                if let Some(what) = coll.collision_of(ctx.index, &s.joints) {
-                                    *hits.entry(what).or_default() += 1;
+            // The frame as planned first; tilted ones only where it has no free node.
+            let frames = std::iter::once(rung.frame).chain(
+                tilts(opts)
+                    .into_iter()
+                    .map(|(az, t)| tilted(&rung.frame, ctx.pivot, az, t)),
+            );
+            for (fi, base) in frames.enumerate() {
+                // A tilt only when the smaller ones (every direction) found nothing.
+                if fi > 0 && (fi - 1) % opts.tilt_azimuths.max(1) == 0 && !nodes.is_empty() {
+                    break;
+                }
+                for &a in &angles {
+                    let f = rotate_about_z(&base, a);
+                    match ctx.ik(&f, opts, &mut sols) {
+                        Ok(()) => {
+                            for s in &sols {
+                                if coll.pose_free(ctx.index, &s.joints) {
+                                    nodes.push(Node {
+                                        joints: s.joints,
+                                        conf: s.conf,
+                                        angle: a,
+                                        pose: f,
+                                    });
+                                } else {
+                                    colliding += 1;
+                                    if let Some(what) = coll.collision_of(ctx.index, &s.joints) {
+                                        *hits.entry(what).or_default() += 1;
+                                    }
                                 }
                             }
                         }
-                    }
-                    Err(e) => {
-                        if first_err.is_none() {
-                            first_err = Some(e);
+                        Err(e) => {
+                            if first_err.is_none() {
+                                first_err = Some(e);
+                            }
                         }
                     }
                 }
@@ -444,8 +464,40 @@ fn check_edge(
 fn node_pose(rung: &Rung, node: &Node, ctx: &RobotContext<'_>) -> Pose {
     match rung.fixed {
         Some(j) => ctx.tcp(&j),
-        None => rotate_about_z(&rung.frame, node.angle),
+        None => node.pose,
     }
+}
+
+/// The tilts tried for a target without a free configuration, smallest first: (azimuth of the
+/// tilt axis in the frame's xy plane, tilt angle), [`MotionOptions::tilt_step`] up to
+/// [`MotionOptions::max_tilt`], [`MotionOptions::tilt_azimuths`] directions each.
+#[must_use]
+pub fn tilts(opts: &MotionOptions) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    if !(opts.tilt_step > 0.0 && opts.max_tilt > 0.0) || opts.tilt_azimuths == 0 {
+        return out;
+    }
+    let n = (opts.max_tilt / opts.tilt_step + 1e-9).floor() as usize;
+    for k in 1..=n {
+        for i in 0..opts.tilt_azimuths {
+            let az = std::f64::consts::TAU * i as f64 / opts.tilt_azimuths as f64;
+            out.push((az, opts.tilt_step * k as f64));
+        }
+    }
+    out
+}
+
+/// `frame` tilted by `angle` about the axis at `azimuth` in its xy plane, turning about the
+/// point `pivot` ahead on its z axis (the aim point stays where it is).
+#[must_use]
+pub fn tilted(frame: &Pose, pivot: f64, azimuth: f64, angle: f64) -> Pose {
+    let axis = rosi_core::math::UnitVector3::new_normalize(Vector3::new(
+        azimuth.cos(),
+        azimuth.sin(),
+        0.0,
+    ));
+    let about = rosi_core::math::Translation3::new(0.0, 0.0, pivot);
+    frame * about * UnitQuaternion::from_axis_angle(&axis, angle) * about.inverse()
 }
 
 /// Choose one configuration per rung: nodes, DP, verification of the chosen edges, banning of
