@@ -8,8 +8,10 @@
 //! direction shared by every close point of a stroke run (so the tool does not wobble), by the
 //! smallest angle that restores the clearance, ramped in and out along the stroke.
 //!
-//! Points that no tilt within the limit frees are left as they are; motion planning then
-//! reports them (the cavity is too narrow for the stand-off).
+//! The holder's top (the floor height) counts as an obstacle too. Runs of points that no tilt
+//! within the limit frees are dropped where they reach a stroke end (the inside of a ring
+//! too narrow for the stand-off, the underside next to the table) and counted; runs inside a
+//! stroke are left as they are for motion planning to report.
 
 use rosi_core::math::{Point3, UnitQuaternion, UnitVector3, Vector3};
 use rosi_core::mesh::TriMesh;
@@ -25,7 +27,8 @@ pub struct ClearanceOptions {
     /// Smallest distance from the tool centre point to the workpiece, as a fraction of the
     /// stand-off. Default 0.6 (the collision scene's nozzle check uses 0.5).
     pub min_fraction: f64,
-    /// Largest tilt of the spray direction from the surface normal (rad). Default 30°.
+    /// Largest tilt of the spray direction from the surface normal (rad). Default 60°: the
+    /// inside of a ring or a hole is then coated obliquely from above (thinner, but coated).
     pub max_tilt: f64,
     /// Tilt search step (rad); also the ramp per point into and out of a tilted run. Default 2.5°.
     pub step: f64,
@@ -35,7 +38,7 @@ impl Default for ClearanceOptions {
     fn default() -> Self {
         Self {
             min_fraction: 0.6,
-            max_tilt: 30f64.to_radians(),
+            max_tilt: 60f64.to_radians(),
             step: 2.5f64.to_radians(),
         }
     }
@@ -46,8 +49,10 @@ impl Default for ClearanceOptions {
 pub struct ClearanceFigures {
     /// Points whose spray direction was tilted (including the ramps).
     pub tilted: usize,
-    /// Points still closer than the clearance after the largest tilt.
+    /// Points still closer than the clearance after the largest tilt, left in their strokes.
     pub still_close: usize,
+    /// Points dropped because no tilt frees them (runs at stroke ends, whole strokes).
+    pub dropped: usize,
 }
 
 /// Candidate tilt directions: world axes and diagonals (fixed, so a run keeps one direction).
@@ -82,17 +87,21 @@ fn tilted(p: &PathPoint, standoff: f64, towards: &Vector3, angle: f64) -> Option
     })
 }
 
-fn clearance(prox: &MeshProximity<'_>, tcp: &Point3, limit: f64) -> f64 {
-    prox.distance(tcp, limit)
+/// The distance from `tcp` to the part or the floor (height along z), at most `limit`.
+fn clearance(prox: &MeshProximity<'_>, floor: Option<f64>, tcp: &Point3, limit: f64) -> f64 {
+    let d = prox.distance(tcp, limit);
+    floor.map_or(d, |z| d.min((tcp.z - z).max(0.0)))
 }
 
 /// Tilt the spray direction of stroke points that come closer to `mesh` than the clearance
-/// (see the module docs). `standoff` is the task's stand-off (m).
+/// (see the module docs). `standoff` is the task's stand-off (m), `floor` the height of the
+/// holder's top in the world (m; `None`: no floor). Rasters left without strokes are removed.
 #[must_use]
 pub fn keep_clearance(
     mesh: &TriMesh,
-    rasters: &mut [PatchRaster],
+    rasters: &mut Vec<PatchRaster>,
     standoff: f64,
+    floor: Option<f64>,
     opts: &ClearanceOptions,
 ) -> ClearanceFigures {
     let mut figures = ClearanceFigures::default();
@@ -107,9 +116,10 @@ pub fn keep_clearance(
         for stroke in &mut raster.strokes {
             let close: Vec<bool> = stroke
                 .iter()
-                .map(|p| clearance(&prox, &p.tcp, need) < need)
+                .map(|p| clearance(&prox, floor, &p.tcp, need) < need)
                 .collect();
             let mut i = 0;
+            let mut drop_run: Vec<std::ops::Range<usize>> = Vec::new();
             while i < stroke.len() {
                 if !close[i] {
                     i += 1;
@@ -128,7 +138,7 @@ pub fn keep_clearance(
                     for p in &stroke[run.clone()] {
                         let k = (1..=steps).find(|&k| {
                             tilted(p, standoff, d, opts.step * k as f64)
-                                .is_some_and(|q| clearance(&prox, &q.tcp, need) >= need)
+                                .is_some_and(|q| clearance(&prox, floor, &q.tcp, need) >= need)
                         });
                         match k {
                             Some(k) => ks.push(k),
@@ -150,7 +160,11 @@ pub fn keep_clearance(
                     }
                 }
                 let Some((_, _, di, ks)) = best else {
-                    figures.still_close += run.len();
+                    if run.start == 0 || run.end == stroke.len() {
+                        drop_run.push(run);
+                    } else {
+                        figures.still_close += run.len();
+                    }
                     continue;
                 };
                 let d = dirs[di];
@@ -173,8 +187,19 @@ pub fn keep_clearance(
                     }
                 }
             }
+            for run in drop_run.into_iter().rev() {
+                figures.dropped += run.len();
+                stroke.drain(run);
+            }
         }
+        // Empty strokes at either end go (inner ones stay: the zig-zag alternates by index).
+        while raster.strokes.last().is_some_and(Vec::is_empty) {
+            raster.strokes.pop();
+        }
+        let lead = raster.strokes.iter().take_while(|s| s.is_empty()).count();
+        raster.strokes.drain(..lead);
     }
+    rasters.retain(|r| !r.strokes.is_empty());
     figures
 }
 
@@ -218,7 +243,7 @@ mod tests {
             patch: PatchId(0),
             strokes: vec![stroke],
         }];
-        let f = keep_clearance(&mesh, &mut rasters, h, &ClearanceOptions::default());
+        let f = keep_clearance(&mesh, &mut rasters, h, None, &ClearanceOptions::default());
         assert_eq!(f.still_close, 0);
         assert_eq!(f.tilted, 11);
         let prox = MeshProximity::new(&mesh, 1.0);
@@ -252,7 +277,13 @@ mod tests {
             patch: PatchId(0),
             strokes: vec![vec![p]],
         }];
-        let f = keep_clearance(&mesh, &mut rasters, 0.15, &ClearanceOptions::default());
+        let f = keep_clearance(
+            &mesh,
+            &mut rasters,
+            0.15,
+            None,
+            &ClearanceOptions::default(),
+        );
         assert_eq!(f, ClearanceFigures::default());
         assert_eq!(rasters[0].strokes[0][0], p);
     }
@@ -283,8 +314,55 @@ mod tests {
             patch: PatchId(0),
             strokes: vec![vec![p]],
         }];
-        let f = keep_clearance(&mesh, &mut rasters, 0.15, &ClearanceOptions::default());
-        assert_eq!(f.still_close, 1);
-        assert_eq!(rasters[0].strokes[0][0], p);
+        let f = keep_clearance(
+            &mesh,
+            &mut rasters,
+            0.15,
+            None,
+            &ClearanceOptions::default(),
+        );
+        assert_eq!((f.still_close, f.dropped), (0, 1));
+        assert!(
+            rasters.is_empty(),
+            "the only stroke is dropped, and its raster"
+        );
+    }
+
+    #[test]
+    fn a_blocked_run_inside_a_stroke_is_kept_and_counted() {
+        // A 1 m stroke over a floor at 150 mm, with a floor height that leaves only its middle
+        // closer than 90 mm: the middle is inside the stroke, so it stays (motion reports it).
+        let mesh = corner();
+        let mut stroke: Vec<PathPoint> = (0..21)
+            .map(|i| {
+                let s = Point3::new(0.2 + 0.03 * f64::from(i), 0.0, 0.0);
+                PathPoint {
+                    tcp: s + Vector3::z() * 0.15,
+                    dir: -Vector3::z(),
+                    surface: s,
+                    on_part: true,
+                }
+            })
+            .collect();
+        // Raise the middle points' TCPs into a 'roof' made by the floor option: instead, lower
+        // their TCP below the floor by hand so no tilt can free them.
+        for p in &mut stroke[8..12] {
+            p.surface.z = -0.3;
+            p.tcp.z = -0.15;
+        }
+        let n = stroke.len();
+        let mut rasters = vec![PatchRaster {
+            patch: PatchId(0),
+            strokes: vec![stroke],
+        }];
+        let f = keep_clearance(
+            &mesh,
+            &mut rasters,
+            0.15,
+            Some(0.0),
+            &ClearanceOptions::default(),
+        );
+        assert_eq!((f.still_close, f.dropped), (4, 0));
+        assert_eq!(rasters[0].strokes[0].len(), n);
     }
 }

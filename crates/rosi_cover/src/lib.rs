@@ -259,9 +259,7 @@ pub fn rasters(
         tool,
         opts,
     };
-    let mut out: Vec<PatchRaster> = seg.patches.iter().filter_map(|p| ctx.raster(p)).collect();
-    let _ = clearance::keep_clearance(mesh, &mut out, tool.standoff, &opts.clearance);
-    out
+    seg.patches.iter().filter_map(|p| ctx.raster(p)).collect()
 }
 
 /// Order the `rasters` (four traversals per patch: sweep direction × start side), link their
@@ -283,6 +281,28 @@ pub fn route(
         tool_radius: tool.tool_radius,
         segments: Vec::new(),
     };
+    let mut rasters = rasters.to_vec();
+    let fig = clearance::keep_clearance(
+        mesh,
+        &mut rasters,
+        tool.standoff,
+        opts.floor,
+        &opts.clearance,
+    );
+    if fig.dropped > 0 {
+        warnings.push(
+            STAGE,
+            "cavity-too-narrow",
+            format!(
+                "{}: {} stroke points (about {:.0} cm²) left out: no spray direction within {:.0}° of the normal keeps the gun {:.0} mm from the part and the table",
+                tool.task,
+                fig.dropped,
+                fig.dropped as f64 * opts.point_spacing * tool.spacing() * 1e4,
+                opts.clearance.max_tilt.to_degrees(),
+                opts.clearance.min_fraction * tool.standoff * 1e3,
+            ),
+        );
+    }
     if rasters.is_empty() {
         return path;
     }
