@@ -208,3 +208,58 @@ fn colliding_targets_name_what_they_hit() {
         );
     }
 }
+
+/// Forbids every pose whose tool z is within 5° of straight down.
+struct NoVertical<'a>(&'a Project);
+
+impl rosi_motion::CollisionCheck for NoVertical<'_> {
+    fn pose_free(&self, robot: usize, j: &Joints) -> bool {
+        let setup = &self.0.robots[robot];
+        let m = RobotModel::from_id(setup.model);
+        let tcp = m.forward_world(&setup.base, j, &setup.tool.tcp);
+        let z = tcp.rotation * Vector3::z();
+        z.dot(&-Vector3::z()) < 5f64.to_radians().cos()
+    }
+}
+
+#[test]
+fn blocked_targets_are_reached_tilted_about_the_aim_point() {
+    let project = Project::default();
+    let path = raster_demonstrator("T_ROB1", 0.15, 0.05, 0.005, 0.2);
+    let plan = plan_robot(
+        &project,
+        0,
+        &path,
+        &NoVertical(&project),
+        &MotionOptions::default(),
+    )
+    .unwrap();
+    // The dome's apex region needs a tilt; every target is still reached.
+    assert!(
+        plan.unreachable.is_empty(),
+        "{:?}",
+        plan.unreachable.first()
+    );
+    let mut tilted = 0;
+    for m in plan.moves.iter().filter(|m| m.tool_on) {
+        let f = m.target.pose;
+        let z = f.rotation * Vector3::z();
+        let aim = f.translation.vector + z * 0.15;
+        // The aim point lies on the demonstrator's surface as the path planned it: on the
+        // sphere of the dome or the disc top, within the reduction tolerance.
+        let nearest = path
+            .segments
+            .iter()
+            .flat_map(|s| &s.points)
+            .map(|p| (p.surface.coords - aim).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 0.006,
+            "aim point {aim:?} is {nearest} m off the path"
+        );
+        if z.dot(&-Vector3::z()) < 5f64.to_radians().cos() {
+            tilted += 1;
+        }
+    }
+    assert!(tilted > 0);
+}
