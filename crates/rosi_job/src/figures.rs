@@ -1,13 +1,18 @@
 //! The pictures of `report.html`: a top-view schematic of the cell (robot bases with their
-//! reach, the table, the workpiece outline) and views of the workpiece.
+//! reach, the table, the workpiece outline), views of the workpiece, and the patches with each
+//! task's tool path ([`paths_section`]).
 
 use std::fmt::Write as _;
 
+use rosi_core::ids::PatchId;
 use rosi_core::math::{Point3, Vector3};
 use rosi_core::mesh::TriMesh;
+use rosi_core::path::{SegmentKind, TaskPath};
 use rosi_robot::{RobotModel, RobotModelId};
 
-use crate::render::{mesh_svg, RenderOptions, View};
+use crate::render::{
+    mesh_svg, palette_colour, Colouring, Output, Polyline, RenderOptions, Rgb, View,
+};
 use crate::report::Report;
 
 /// The horizontal reach of the wrist centre from axis 1 (m): a1 + c2 + √(a2² + c3²).
@@ -213,9 +218,341 @@ pub fn report_figures(
     h
 }
 
+/// Tool-on segments (strokes, and links with the tool on) in the path pictures: solid.
+const TOOL_ON_COLOUR: Rgb = [20, 20, 20];
+/// Tool-off segments (transitions, approaches, links with the tool off): dashed, thinner (a
+/// colour would clash with some patch colour of the palette).
+const TOOL_OFF_COLOUR: Rgb = [40, 40, 40];
+/// Faces that are not painted.
+const NOT_PAINTED_COLOUR: Rgb = [205, 205, 205];
+/// Dash and gap length of tool-off lines as a fraction of the scene diagonal.
+const DASH_FRACTION: f64 = 0.012;
+
+/// The face colours of a segmentation: each patch its palette colour, unpainted faces grey.
+#[must_use]
+pub fn patch_colours(patch_of_face: &[Option<PatchId>]) -> Vec<Rgb> {
+    patch_of_face
+        .iter()
+        .map(|p| p.map_or(NOT_PAINTED_COLOUR, |id| palette_colour(id.0)))
+        .collect()
+}
+
+/// The TCP polylines of `path` for a picture: tool-on segments solid, tool-off segments cut
+/// into dashes of `dash` metres (with equal gaps).
+#[must_use]
+pub fn path_polylines(path: &TaskPath, dash: f64) -> Vec<Polyline> {
+    let mut out = Vec::new();
+    for s in &path.segments {
+        let pts: Vec<Point3> = s.points.iter().map(|p| p.tcp).collect();
+        if s.tool_on {
+            out.push(Polyline {
+                points: pts,
+                colour: TOOL_ON_COLOUR,
+                width_px: 1.8,
+            });
+        } else {
+            out.extend(dashes(&pts, dash).into_iter().map(|points| Polyline {
+                points,
+                colour: TOOL_OFF_COLOUR,
+                width_px: 1.1,
+            }));
+        }
+    }
+    out
+}
+
+/// The dashes (every other piece of length `dash` along the polyline, starting with a dash).
+fn dashes(pts: &[Point3], dash: f64) -> Vec<Vec<Point3>> {
+    let mut out = Vec::new();
+    if !(dash > 0.0 && dash.is_finite()) {
+        return vec![pts.to_vec()];
+    }
+    let mut on = true;
+    let mut left = dash;
+    let mut cur: Vec<Point3> = pts.first().map(|p| vec![*p]).unwrap_or_default();
+    for w in pts.windows(2) {
+        let (mut a, b) = (w[0], w[1]);
+        let mut len = (b - a).norm();
+        while len > left {
+            let p = a + (b - a) * (left / len);
+            if on {
+                cur.push(p);
+                out.push(std::mem::take(&mut cur));
+            } else {
+                cur = vec![p];
+            }
+            on = !on;
+            len -= left;
+            a = p;
+            left = dash;
+        }
+        left -= len;
+        if on {
+            cur.push(b);
+        }
+    }
+    // A last dash only rounding made (the line ending on a dash boundary) is dropped.
+    let tail: f64 = cur.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    if on && cur.len() >= 2 && tail > 1e-9 * dash {
+        out.push(cur);
+    }
+    out
+}
+
+/// The "patches and paths" section of `report.html`: per task, the part with every patch in
+/// its own colour and the tool path (TCP at stand-off) on top — solid where the tool is on,
+/// dashed where it is off — from three views. Empty without paths.
+#[must_use]
+pub fn paths_section(
+    world: &TriMesh,
+    patch_of_face: &[Option<PatchId>],
+    paths: &[TaskPath],
+) -> String {
+    if paths.is_empty() {
+        return String::new();
+    }
+    let colours = patch_colours(patch_of_face);
+    let patches = {
+        let mut ids: Vec<PatchId> = patch_of_face.iter().flatten().copied().collect();
+        ids.sort_unstable();
+        ids.dedup();
+        ids.len()
+    };
+    let mut h = String::new();
+    h.push_str("<h2>Patches and paths</h2>\n");
+    let _ = writeln!(
+        h,
+        "<p>{patches} patches, each in its own colour (grey: not painted). The tool centre \
+         point's path at stand-off: <b>solid</b> where the tool is on (strokes), \
+         <b>dashed</b> where it is off (transitions between \
+         patches, approach).</p>"
+    );
+    for path in paths {
+        let diag = world
+            .bounding_box()
+            .map_or(1.0, |b| b.diagonal())
+            .max(path.standoff);
+        let lines = path_polylines(path, DASH_FRACTION * diag);
+        let strokes = path
+            .segments
+            .iter()
+            .filter(|s| s.kind == SegmentKind::Stroke)
+            .count();
+        let transition: f64 = path.length_of(SegmentKind::Transition);
+        for (view, name) in [
+            (View::Iso, "iso"),
+            (View::Top, "top"),
+            (View::Front, "front"),
+        ] {
+            let opts = RenderOptions {
+                width: 420,
+                height: 320,
+                view,
+                colouring: Colouring::PerFace(colours.clone()),
+                polylines: lines.clone(),
+                title: Some(format!("{}: patches and path ({name})", path.task)),
+                output: Output::Raster,
+                ..RenderOptions::default()
+            };
+            h.push_str("<figure>");
+            h.push_str(&mesh_svg(world, &opts));
+            let _ = writeln!(
+                h,
+                "<figcaption>{} ({name} view): {strokes} strokes, transitions {:.2} m of {:.2} m</figcaption></figure>",
+                path.task,
+                transition,
+                path.segments.iter().map(rosi_core::path::PathSegment::length).sum::<f64>()
+            );
+        }
+    }
+    h
+}
+
+/// Put the patches-and-paths `section` into `html` before the coating section or the stage
+/// table (or the end), replacing an earlier one.
+#[must_use]
+pub fn with_paths_section(html: &str, section: &str) -> String {
+    const START: &str = "<!-- paths -->";
+    const END: &str = "<!-- /paths -->";
+    let block = format!("{START}\n{section}{END}\n");
+    if let (Some(a), Some(b)) = (html.find(START), html.find(END)) {
+        if a < b {
+            return format!(
+                "{}{block}{}",
+                &html[..a],
+                html[b + END.len()..].trim_start_matches('\n')
+            );
+        }
+    }
+    let at = html
+        .find("<!-- coating -->")
+        .or_else(|| html.find("<h2>Stages</h2>"))
+        .or_else(|| html.find("</body>"))
+        .unwrap_or(html.len());
+    format!("{}{block}{}", &html[..at], &html[at..])
+}
+
 #[cfg(test)]
 mod tests {
+    #![allow(clippy::unwrap_used, reason = "tests")]
     use super::*;
+    use rosi_core::path::{PathPoint, PathSegment};
+
+    fn seg(kind: SegmentKind, tool_on: bool, pts: &[[f64; 3]]) -> PathSegment {
+        PathSegment {
+            kind,
+            patch: None,
+            tool_on,
+            points: pts
+                .iter()
+                .map(|&[x, y, z]| PathPoint {
+                    tcp: Point3::new(x, y, z),
+                    dir: -Vector3::z(),
+                    surface: Point3::new(x, y, 0.0),
+                    on_part: tool_on,
+                })
+                .collect(),
+        }
+    }
+
+    fn plate() -> TriMesh {
+        TriMesh::from_arrays(
+            vec![
+                Point3::new(-0.5, -0.5, 0.0),
+                Point3::new(0.5, -0.5, 0.0),
+                Point3::new(0.5, 0.5, 0.0),
+                Point3::new(-0.5, 0.5, 0.0),
+            ],
+            vec![[0, 1, 2], [0, 2, 3]],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn dashes_cover_half_the_line_and_lie_on_it() {
+        let pts = [
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(1.0, 1.0, 0.0),
+        ];
+        let d = dashes(&pts, 0.1);
+        assert_eq!(d.len(), 10);
+        let on: f64 = d
+            .iter()
+            .map(|p| p.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>())
+            .sum();
+        assert!((on - 1.0).abs() < 1e-9, "{on}");
+        // The dash over the corner keeps the corner point.
+        assert!(d.iter().any(|p| p.contains(&Point3::new(1.0, 0.0, 0.0))));
+        // Every dash is one piece of `dash` length.
+        for p in &d {
+            let l: f64 = p.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+            assert!((l - 0.1).abs() < 1e-9, "{l}");
+        }
+    }
+
+    #[test]
+    fn tool_on_is_solid_and_tool_off_dashed() {
+        let path = TaskPath {
+            task: "T_ROB1".into(),
+            standoff: 0.15,
+            segments: vec![
+                seg(
+                    SegmentKind::Stroke,
+                    true,
+                    &[[-0.4, 0.0, 0.15], [0.4, 0.0, 0.15]],
+                ),
+                seg(
+                    SegmentKind::Transition,
+                    false,
+                    &[[0.4, 0.0, 0.15], [0.4, 0.4, 0.15]],
+                ),
+            ],
+            ..Default::default()
+        };
+        let lines = path_polylines(&path, 0.05);
+        assert_eq!(lines[0].points.len(), 2);
+        assert_eq!(lines[0].colour, TOOL_ON_COLOUR);
+        assert_eq!(
+            lines.len(),
+            1 + 4,
+            "0.4 m tool off in 0.05 m dashes and gaps"
+        );
+        assert!(lines[1..].iter().all(|l| l.colour == TOOL_OFF_COLOUR));
+    }
+
+    #[test]
+    fn patch_colours_are_the_palette_and_grey_for_unpainted() {
+        let c = patch_colours(&[Some(PatchId(0)), None, Some(PatchId(3))]);
+        assert_eq!(
+            c,
+            vec![palette_colour(0), NOT_PAINTED_COLOUR, palette_colour(3)]
+        );
+    }
+
+    #[test]
+    fn section_has_three_views_per_task_with_the_path_drawn() {
+        let mesh = plate();
+        let path = TaskPath {
+            task: "T_ROB2".into(),
+            standoff: 0.1,
+            segments: vec![seg(
+                SegmentKind::Stroke,
+                true,
+                &[[-0.4, 0.0, 0.1], [0.4, 0.0, 0.1]],
+            )],
+            ..Default::default()
+        };
+        let patches = [Some(PatchId(0)), Some(PatchId(1))];
+        let h = paths_section(&mesh, &patches, std::slice::from_ref(&path));
+        assert!(h.starts_with("<h2>Patches and paths</h2>"), "{h}");
+        assert_eq!(h.matches("<figure>").count(), 3);
+        assert_eq!(h.matches("data:image/png;base64,").count(), 3);
+        assert!(h.contains("T_ROB2 (top view): 1 strokes"), "{h}");
+        assert_eq!(
+            h,
+            paths_section(&mesh, &patches, std::slice::from_ref(&path)),
+            "deterministic"
+        );
+        assert!(paths_section(&mesh, &patches, &[]).is_empty());
+        // The stroke is in the top-view pixels, over the patch colours.
+        let img = crate::render::render_rgb(
+            &mesh,
+            &RenderOptions {
+                width: 200,
+                height: 200,
+                view: View::Top,
+                colouring: Colouring::PerFace(patch_colours(&patches)),
+                polylines: path_polylines(&path, 0.05),
+                ..RenderOptions::default()
+            },
+        );
+        let dark = (0..200)
+            .filter(|&x| img.pixel(x, 100).is_some_and(|p| p.iter().all(|&v| v < 60)))
+            .count();
+        assert!(dark > 100, "{dark} dark pixels along the stroke");
+    }
+
+    #[test]
+    fn paths_section_goes_before_the_coating_and_is_replaced() {
+        let html =
+            "<body><h2>Pictures</h2><!-- coating -->\nC<!-- /coating -->\n<h2>Stages</h2></body>";
+        let a = with_paths_section(html, "P1\n");
+        assert!(
+            a.find("P1").unwrap() < a.find("<!-- coating -->").unwrap(),
+            "{a}"
+        );
+        let b = with_paths_section(&a, "P2\n");
+        assert!(
+            !b.contains("P1") && b.matches("<!-- paths -->").count() == 1,
+            "{b}"
+        );
+        let plain = with_paths_section("<h2>Stages</h2>", "P\n");
+        assert!(
+            plain.starts_with("<!-- paths -->\nP\n<!-- /paths -->"),
+            "{plain}"
+        );
+    }
 
     #[test]
     fn hull_of_a_square_with_inner_point() {

@@ -517,7 +517,15 @@ pub fn plan(
         .as_ref()
         .map(|c| crate::coating::html_section(&world, c))
         .unwrap_or_default();
-    let mut files = write_outputs(out_dir, project, &rep, &world, &coating_html)?;
+    let paths_html =
+        crate::figures::paths_section(&world, &segmentation.patch_of_face, &paths);
+    let mut files = write_outputs(
+        out_dir,
+        project,
+        &rep,
+        &world,
+        &[paths_html.as_str(), coating_html.as_str()],
+    )?;
     let p = out_dir.join("paths.json");
     let doc = rosi_io::paths_file::PathsFile::new(
         rosi_io::paths_file::WorkpieceKey::new(&mesh, &wobj),
@@ -581,7 +589,7 @@ fn write_outputs(
     project: &Project,
     rep: &Report,
     world: &TriMesh,
-    coating_html: &str,
+    [paths_html, coating_html]: &[&str; 2],
 ) -> Result<Vec<PathBuf>, JobError> {
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     let mut files = Vec::new();
@@ -607,6 +615,9 @@ fn write_outputs(
 
     let p = out.join("report.html");
     let mut html = report::html(rep, world, Some(project));
+    if !paths_html.is_empty() {
+        html = crate::figures::with_paths_section(&html, paths_html);
+    }
     if !coating_html.is_empty() {
         html = crate::coating::with_coating_section(&html, coating_html);
     }

@@ -268,6 +268,13 @@ const VIRIDIS: [Rgb; 9] = [
 ];
 const COOLWARM: [Rgb; 3] = [[59, 76, 192], [221, 221, 221], [180, 4, 38]];
 
+/// The palette colour of CAD face or patch `id`, as [`Colouring::ByCadFace`] and
+/// [`Colouring::ByPatch`] draw it (before shading).
+#[must_use]
+pub fn palette_colour(id: u32) -> Rgb {
+    palette(id)
+}
+
 fn palette(id: u32) -> Rgb {
     let c = PALETTE[id as usize % PALETTE.len()];
     c.map(|v| lerp_u8(v, 255, 0.15))
