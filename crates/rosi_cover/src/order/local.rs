@@ -30,12 +30,25 @@ enum Op {
 struct Search<'p, 'a, C> {
     p: &'p Problem<'a, C>,
     n: isize,
-    /// Item at each position.
-    tour: Vec<u32>,
-    /// Position of each item.
-    pos: Vec<u32>,
-    /// Chosen (global) alternative of each item.
-    alt: Vec<u32>,
+    /// The tour as a cycle of `n + 1` slots: every item once and the depot ([`DEPOT`]).
+    /// Tour position `q` (`-1..=n`, both ends the depot) is the slot `q + 1` steps after the
+    /// depot's, forwards or (with `backwards`) backwards.
+    cyc: Vec<u32>,
+    /// Slot of each item.
+    slot_of: Vec<u32>,
+    /// Slot of the depot.
+    depot_slot: usize,
+    /// Whether the tour is read backwards through the slots.
+    backwards: bool,
+    /// Chosen (global) alternative of each item in the slots' forward direction (its twin
+    /// when read backwards).
+    phys_alt: Vec<u32>,
+    /// A reversal may flip the complementary side instead (when shorter): the cost is
+    /// symmetric, every alternative has a twin and the depot's two legs cost the same either
+    /// way (a closed tour, or no start point).
+    flip_either_side: bool,
+    /// Scratch buffer of rotations.
+    scratch: Vec<u32>,
     nb: knn::Neighbours,
     /// The cost is symmetric, so a run may be reversed if all its items have twins.
     symmetric: bool,
@@ -66,9 +79,13 @@ pub(super) fn solve<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOptions) -> V
     let mut s = Search {
         p,
         n: n as isize,
-        tour: Vec::new(),
-        pos: vec![0; n],
-        alt: vec![0; n],
+        cyc: Vec::new(),
+        slot_of: vec![0; n],
+        depot_slot: 0,
+        backwards: false,
+        phys_alt: vec![0; n],
+        flip_either_side: p.reversible() && (p.ret || p.start.is_none()),
+        scratch: Vec::new(),
         nb,
         symmetric: p.cost.is_symmetric(),
         all_twins: p.reversible(),
@@ -84,7 +101,7 @@ pub(super) fn solve<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOptions) -> V
     };
     s.construct();
     for k in 0..n {
-        s.push(s.tour[k]);
+        s.push(s.item_at(k as isize));
     }
     s.local_search();
     let kicks = opts
@@ -95,7 +112,14 @@ pub(super) fn solve<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOptions) -> V
     if n >= 3 {
         s.iterate(kicks, opts.seed);
     }
-    s.tour.iter().map(|&it| s.alt[it as usize]).collect()
+    let res = s.result();
+    debug_assert!(
+        (s.len - p.length(&res)).abs() <= 1e-6 * (1.0 + s.len.abs()),
+        "tracked length {} vs tour length {}",
+        s.len,
+        p.length(&res)
+    );
+    res
 }
 
 /// Nearest-neighbour construction only (for tests: the local search must never be worse).
@@ -108,9 +132,13 @@ pub(super) fn construct_only<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOpti
     let mut s = Search {
         p,
         n: n as isize,
-        tour: Vec::new(),
-        pos: vec![0; n],
-        alt: vec![0; n],
+        cyc: Vec::new(),
+        slot_of: vec![0; n],
+        depot_slot: 0,
+        backwards: false,
+        phys_alt: vec![0; n],
+        flip_either_side: p.reversible() && (p.ret || p.start.is_none()),
+        scratch: Vec::new(),
         nb: knn::k_nearest(&p.pts, &p.pt_item, opts.neighbours.max(1)),
         symmetric: p.cost.is_symmetric(),
         all_twins: p.reversible(),
@@ -125,7 +153,7 @@ pub(super) fn construct_only<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOpti
         max_run: opts.max_run.clamp(1, isize::MAX as usize) as isize,
     };
     s.construct();
-    s.tour.iter().map(|&it| s.alt[it as usize]).collect()
+    s.result()
 }
 
 /// Whether each item's alternatives all have reversed twins.
@@ -165,7 +193,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
         if q < 0 || q >= self.n {
             DEPOT
         } else {
-            self.p.exit[self.alt[self.tour[q as usize] as usize] as usize]
+            self.p.exit[self.alt_of(self.item_at(q)) as usize]
         }
     }
 
@@ -175,7 +203,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
         if q < 0 || q >= self.n {
             DEPOT
         } else {
-            self.p.entry[self.alt[self.tour[q as usize] as usize] as usize]
+            self.p.entry[self.alt_of(self.item_at(q)) as usize]
         }
     }
 
@@ -192,8 +220,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
 
     /// Whether positions `i..=j` may be reversed.
     fn can_reverse(&self, i: isize, j: isize) -> bool {
-        self.symmetric
-            && (self.all_twins || (i..=j).all(|q| self.twins[self.tour[q as usize] as usize]))
+        self.symmetric && (self.all_twins || (i..=j).all(|q| self.twins[self.item_at(q) as usize]))
     }
 
     fn push(&mut self, item: u32) {
@@ -206,27 +233,168 @@ impl<C: TravelCost> Search<'_, '_, C> {
     /// Pushes the item at position `q`, if `q` is a real position.
     fn push_at(&mut self, q: isize) {
         if q >= 0 && q < self.n {
-            self.push(self.tour[q as usize]);
+            self.push(self.item_at(q));
         }
     }
 
+    /// Slots in the cycle.
+    #[inline]
+    fn m(&self) -> usize {
+        self.n as usize + 1
+    }
+
+    /// The slot of tour position `q` (`-1..=n`).
+    #[inline]
+    fn slot(&self, q: isize) -> usize {
+        let m = self.m();
+        // q + 1 is in 0..=m; m is the depot again.
+        let k = (q + 1) as usize;
+        let k = if k >= m { k - m } else { k };
+        let s = if self.backwards {
+            self.depot_slot + m - k
+        } else {
+            self.depot_slot + k
+        };
+        if s >= m {
+            s - m
+        } else {
+            s
+        }
+    }
+
+    /// The item at position `q` (`0..n`).
+    #[inline]
+    fn item_at(&self, q: isize) -> u32 {
+        self.cyc[self.slot(q)]
+    }
+
+    /// The position of `item`.
+    #[inline]
+    fn pos_of(&self, item: u32) -> isize {
+        let (m, s, d) = (
+            self.m(),
+            self.slot_of[item as usize] as usize,
+            self.depot_slot,
+        );
+        let k = if self.backwards { d + m - s } else { s + m - d };
+        let k = if k >= m { k - m } else { k };
+        k as isize - 1
+    }
+
+    /// The chosen (global) alternative of `item` in tour direction.
+    #[inline]
+    fn alt_of(&self, item: u32) -> u32 {
+        let a = self.phys_alt[item as usize];
+        if self.backwards {
+            self.p.rev[a as usize]
+        } else {
+            a
+        }
+    }
+
+    fn put_alt(&mut self, item: u32, a: u32) {
+        self.phys_alt[item as usize] = if self.backwards {
+            self.p.rev[a as usize]
+        } else {
+            a
+        };
+    }
+
+    /// Starts the cycle from a tour (items in order) and their alternatives.
+    fn load(&mut self, tour: &[u32], alts: &[u32]) {
+        self.cyc.clear();
+        self.cyc.push(DEPOT);
+        self.cyc.extend_from_slice(tour);
+        self.depot_slot = 0;
+        self.backwards = false;
+        for (k, &it) in tour.iter().enumerate() {
+            self.slot_of[it as usize] = (k + 1) as u32;
+        }
+        self.phys_alt.copy_from_slice(alts);
+    }
+
+    /// The chosen alternatives in tour order.
+    fn result(&self) -> Vec<u32> {
+        (0..self.n).map(|q| self.alt_of(self.item_at(q))).collect()
+    }
+
+    /// Reverses `count` slots read in tour direction from slot `s0` (the depot may be among
+    /// them): contents swapped end for end, every item then runs the other way.
+    fn flip_slots(&mut self, s0: usize, count: usize) {
+        if count == 0 {
+            return;
+        }
+        let m = self.m();
+        let (fwd, back) = if self.backwards {
+            (m - 1, 1)
+        } else {
+            (1, m - 1)
+        };
+        let step = |s: usize, d: usize| if s + d >= m { s + d - m } else { s + d };
+        let mut a = s0;
+        let mut b = if self.backwards {
+            (s0 + m - (count - 1)) % m
+        } else {
+            (s0 + count - 1) % m
+        };
+        for _ in 0..count / 2 {
+            self.cyc.swap(a, b);
+            a = step(a, fwd);
+            b = step(b, back);
+        }
+        let mut q = s0;
+        for _ in 0..count {
+            let v = self.cyc[q];
+            if v == DEPOT {
+                self.depot_slot = q;
+            } else {
+                self.slot_of[v as usize] = q as u32;
+                let pa = self.phys_alt[v as usize];
+                self.phys_alt[v as usize] = self.p.rev[pa as usize];
+            }
+            q = step(q, fwd);
+        }
+    }
+
+    /// Reverses positions `i..=j`. With [`Self::flip_either_side`] the shorter side of the
+    /// cycle is flipped: flipping the other side (through the depot) and reading the cycle the
+    /// other way round gives the same tour.
     fn reverse(&mut self, i: usize, j: usize) {
-        self.tour[i..=j].reverse();
-        for k in i..=j {
-            let it = self.tour[k] as usize;
-            self.pos[it] = k as u32;
-            self.alt[it] = self.p.rev[self.alt[it] as usize];
+        let len = j - i + 1;
+        let m = self.m();
+        if self.flip_either_side && 2 * len > m {
+            let s0 = self.slot(j as isize + 1);
+            self.flip_slots(s0, m - len);
+            self.backwards = !self.backwards;
+        } else {
+            let s0 = self.slot(i as isize);
+            self.flip_slots(s0, len);
         }
         if self.recording {
             self.journal.push(Op::Rev(i, j));
         }
     }
 
-    fn rotate_left(&mut self, i: usize, j: usize, k: usize) {
-        self.tour[i..=j].rotate_left(k);
-        for q in i..=j {
-            self.pos[self.tour[q] as usize] = q as u32;
+    /// Rotates positions `i..=j` left by `k` (right with `left == false`).
+    fn rotate(&mut self, i: usize, j: usize, k: usize, left: bool) {
+        let mut buf = std::mem::take(&mut self.scratch);
+        buf.clear();
+        buf.extend((i..=j).map(|q| self.item_at(q as isize)));
+        if left {
+            buf.rotate_left(k);
+        } else {
+            buf.rotate_right(k);
         }
+        for (q, &it) in (i..=j).zip(buf.iter()) {
+            let s = self.slot(q as isize);
+            self.cyc[s] = it;
+            self.slot_of[it as usize] = s as u32;
+        }
+        self.scratch = buf;
+    }
+
+    fn rotate_left(&mut self, i: usize, j: usize, k: usize) {
+        self.rotate(i, j, k, true);
         if self.recording {
             self.journal.push(Op::RotL(i, j, k));
         }
@@ -234,9 +402,9 @@ impl<C: TravelCost> Search<'_, '_, C> {
 
     fn set_alt(&mut self, item: u32, a: u32) {
         if self.recording {
-            self.journal.push(Op::Alt(item, self.alt[item as usize]));
+            self.journal.push(Op::Alt(item, self.alt_of(item)));
         }
-        self.alt[item as usize] = a;
+        self.put_alt(item, a);
     }
 
     /// Undoes the journal back to `mark` entries.
@@ -249,13 +417,8 @@ impl<C: TravelCost> Search<'_, '_, C> {
             };
             match op {
                 Op::Rev(i, j) => self.reverse(i, j),
-                Op::RotL(i, j, k) => {
-                    self.tour[i..=j].rotate_right(k);
-                    for q in i..=j {
-                        self.pos[self.tour[q] as usize] = q as u32;
-                    }
-                }
-                Op::Alt(item, a) => self.alt[item as usize] = a,
+                Op::RotL(i, j, k) => self.rotate(i, j, k, false),
+                Op::Alt(item, a) => self.put_alt(item, a),
             }
         }
         self.recording = was;
@@ -269,7 +432,8 @@ impl<C: TravelCost> Search<'_, '_, C> {
         let mut where_: Vec<u32> = (0..n as u32).collect();
         let mut visited = vec![false; n];
         let mut cur = DEPOT;
-        self.tour.clear();
+        let mut tour: Vec<u32> = Vec::with_capacity(n);
+        let mut alts = vec![0_u32; n];
         self.len = 0.0;
         while !unvisited.is_empty() {
             let mut pick: Option<u32> = None;
@@ -309,9 +473,8 @@ impl<C: TravelCost> Search<'_, '_, C> {
             self.len += p.link(cur, p.entry[a as usize]);
             cur = p.exit[a as usize];
             visited[it as usize] = true;
-            self.pos[it as usize] = self.tour.len() as u32;
-            self.alt[it as usize] = a;
-            self.tour.push(it);
+            alts[it as usize] = a;
+            tour.push(it);
             let w = where_[it as usize] as usize;
             let last = *unvisited.last().expect("non-empty");
             unvisited.swap_remove(w);
@@ -320,6 +483,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
             }
         }
         self.len += p.link(cur, DEPOT);
+        self.load(&tour, &alts);
     }
 
     fn local_search(&mut self) {
@@ -336,9 +500,9 @@ impl<C: TravelCost> Search<'_, '_, C> {
     /// Best alternative of `a` between its tour neighbours.
     fn try_reselect(&mut self, a: u32) -> bool {
         let p = self.p;
-        let i = self.pos[a as usize] as isize;
+        let i = self.pos_of(a);
         let (prev, next) = (self.x(i - 1), self.y(i + 1));
-        let cur = self.alt[a as usize];
+        let cur = self.alt_of(a);
         let cost = |b: u32| p.link(prev, p.entry[b as usize]) + p.link(p.exit[b as usize], next);
         let mut best = (cost(cur) - EPS, cur);
         for b in p.alt_off[a as usize]..p.alt_off[a as usize + 1] {
@@ -357,40 +521,101 @@ impl<C: TravelCost> Search<'_, '_, C> {
         true
     }
 
-    /// The endpoint's side: `(is_exit, edge index, partner endpoint)`; `None` if `u` is not a
-    /// current endpoint of its item.
-    fn side(&self, u: u32) -> Option<(bool, isize, u32)> {
-        let j = self.pos[self.p.pt_item[u as usize] as usize] as isize;
-        if u == self.x(j) {
-            Some((true, j, self.y(j + 1)))
-        } else if u == self.y(j) {
-            Some((false, j - 1, self.x(j - 1)))
+    /// The item and its alternative at position `q` (`0..n`) of the tour as it would be after
+    /// the pending `flips` (each reverses positions `lo..=hi`, in order).
+    #[inline]
+    fn v_at(&self, flips: &[(isize, isize)], q: isize) -> (u32, u32) {
+        let mut r = q;
+        let mut odd = false;
+        for &(lo, hi) in flips.iter().rev() {
+            if lo <= r && r <= hi {
+                r = lo + hi - r;
+                odd = !odd;
+            }
+        }
+        let it = self.item_at(r);
+        let a = self.alt_of(it);
+        (it, if odd { self.p.rev[a as usize] } else { a })
+    }
+
+    /// [`Self::x`] after the pending `flips`.
+    #[inline]
+    fn vx(&self, flips: &[(isize, isize)], q: isize) -> u32 {
+        if q < 0 || q >= self.n {
+            DEPOT
+        } else {
+            self.p.exit[self.v_at(flips, q).1 as usize]
+        }
+    }
+
+    /// [`Self::y`] after the pending `flips`.
+    #[inline]
+    fn vy(&self, flips: &[(isize, isize)], q: isize) -> u32 {
+        if q < 0 || q >= self.n {
+            DEPOT
+        } else {
+            self.p.entry[self.v_at(flips, q).1 as usize]
+        }
+    }
+
+    /// [`Self::edge`] after the pending `flips`.
+    #[inline]
+    fn vedge(&self, flips: &[(isize, isize)], q: isize) -> f64 {
+        self.p.link(self.vx(flips, q), self.vy(flips, q + 1))
+    }
+
+    /// The position of `item` after the pending `flips`.
+    #[inline]
+    fn vpos(&self, flips: &[(isize, isize)], item: u32) -> isize {
+        let mut r = self.pos_of(item);
+        for &(lo, hi) in flips {
+            if lo <= r && r <= hi {
+                r = lo + hi - r;
+            }
+        }
+        r
+    }
+
+    /// The endpoint's side after the pending `flips`: `(is_exit, edge index, partner
+    /// endpoint)`; `None` if `u` is not a current endpoint of its item.
+    fn vside(&self, flips: &[(isize, isize)], u: u32) -> Option<(bool, isize, u32)> {
+        let j = self.vpos(flips, self.p.pt_item[u as usize]);
+        if u == self.vx(flips, j) {
+            Some((true, j, self.vy(flips, j + 1)))
+        } else if u == self.vy(flips, j) {
+            Some((false, j - 1, self.vx(flips, j - 1)))
         } else {
             None
         }
     }
 
+    /// Whether positions `i..=j` may be reversed after the pending `flips`.
+    fn v_can_reverse(&self, flips: &[(isize, isize)], i: isize, j: isize) -> bool {
+        self.symmetric
+            && (self.all_twins || (i..=j).all(|q| self.twins[self.v_at(flips, q).0 as usize]))
+    }
+
     /// Lin–Kernighan-style chain of 2-opt flips from both ends of `a` (depth `lk_depth`,
-    /// breadth 1: the best flip at each level), keeping the best prefix of the chain.
+    /// breadth 1: the best flip at each level), keeping the best prefix of the chain. The
+    /// chain is evaluated on a virtual tour (the array plus the pending flips, O(depth) per
+    /// look-up); only the kept prefix is applied, so rejected chains cost no array work.
     fn try_lk(&mut self, a: u32) -> bool {
         let p = self.p;
-        let i = self.pos[a as usize] as isize;
+        let i = self.pos_of(a);
         for start in [self.x(i), self.y(i)] {
-            let was = self.recording;
-            self.recording = true;
-            let mark = self.journal.len();
+            let mut flips: Vec<(isize, isize)> = Vec::with_capacity(self.lk_depth);
             let mut total = 0.0;
-            let mut best = (EPS, mark);
-            let mut touched: Vec<isize> = Vec::new();
+            // (gain, flips kept)
+            let mut best = (EPS, 0_usize);
             let mut used: Vec<u32> = vec![a];
             let mut u = start;
             for _ in 0..self.lk_depth {
-                let Some((exit_side, e_u, _)) = self.side(u) else {
+                let Some((exit_side, e_u, _)) = self.vside(&flips, u) else {
                     break;
                 };
-                let gstar = total + self.edge(e_u);
-                let iu = self.pos[p.pt_item[u as usize] as usize] as isize;
-                let ends = [self.x(self.n - 1), self.y(0)];
+                let gstar = total + self.vedge(&flips, e_u);
+                let iu = self.vpos(&flips, p.pt_item[u as usize]);
+                let ends = [self.vx(&flips, self.n - 1), self.vy(&flips, 0)];
                 let list = self.nb.of(u);
                 let cut = list
                     .iter()
@@ -404,25 +629,25 @@ impl<C: TravelCost> Search<'_, '_, C> {
                     if used.contains(&b) {
                         continue;
                     }
-                    let j = self.pos[b as usize] as isize;
+                    let j = self.vpos(&flips, b);
                     let (lo, hi, t4) = if exit_side {
-                        if v != self.x(j) {
+                        if v != self.vx(&flips, j) {
                             continue;
                         }
-                        (iu.min(j), iu.max(j), self.y(j + 1))
+                        (iu.min(j), iu.max(j), self.vy(&flips, j + 1))
                     } else {
-                        if v != self.y(j) {
+                        if v != self.vy(&flips, j) {
                             continue;
                         }
-                        (iu.min(j) - 1, iu.max(j) - 1, self.x(j - 1))
+                        (iu.min(j) - 1, iu.max(j) - 1, self.vx(&flips, j - 1))
                     };
                     if lo >= hi || hi - lo > self.max_run || gstar - self.link(u, v) <= EPS {
                         continue;
                     }
-                    let gain = self.edge(lo) + self.edge(hi)
-                        - self.link(self.x(lo), self.x(hi))
-                        - self.link(self.y(lo + 1), self.y(hi + 1));
-                    if pick.is_none_or(|q| gain > q.0) && self.can_reverse(lo + 1, hi) {
+                    let gain = self.vedge(&flips, lo) + self.vedge(&flips, hi)
+                        - self.link(self.vx(&flips, lo), self.vx(&flips, hi))
+                        - self.link(self.vy(&flips, lo + 1), self.vy(&flips, hi + 1));
+                    if pick.is_none_or(|q| gain > q.0) && self.v_can_reverse(&flips, lo + 1, hi) {
                         pick = Some((gain, lo, hi, t4));
                         b_pick = b;
                     }
@@ -430,12 +655,11 @@ impl<C: TravelCost> Search<'_, '_, C> {
                 let Some((gain, lo, hi, t4)) = pick else {
                     break;
                 };
-                self.reverse((lo + 1) as usize, hi as usize);
+                flips.push((lo + 1, hi));
                 total += gain;
-                touched.extend([lo, lo + 1, hi, hi + 1]);
                 used.push(b_pick);
                 if total > best.0 {
-                    best = (total, self.journal.len());
+                    best = (total, flips.len());
                 }
                 if t4 == DEPOT {
                     break;
@@ -443,15 +667,15 @@ impl<C: TravelCost> Search<'_, '_, C> {
                 u = t4;
             }
             #[cfg(test)]
-            if best.1 > mark + 1 {
+            if best.1 > 1 {
                 LK_DEEP.with(|c| c.set(c.get() + 1));
             }
-            self.undo_to(best.1);
-            if !was {
-                self.journal.truncate(mark);
-            }
-            self.recording = was;
-            if best.1 > mark {
+            if best.1 > 0 {
+                let mut touched: Vec<isize> = Vec::with_capacity(4 * best.1);
+                for &(lo, hi) in &flips[..best.1] {
+                    self.reverse(lo as usize, hi as usize);
+                    touched.extend([lo - 1, lo, hi, hi + 1]);
+                }
                 self.len -= best.0;
                 touched.sort_unstable();
                 touched.dedup();
@@ -467,7 +691,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
     /// Or-opt: move a chain of up to three items containing `a` elsewhere, either way round.
     fn try_oropt(&mut self, a: u32) -> bool {
         let p = self.p;
-        let i = self.pos[a as usize] as isize;
+        let i = self.pos_of(a);
         let n = self.n;
         let ends = [self.x(n - 1), self.y(0)];
         // (gain, s, e, insert after jj, reversed)
@@ -492,7 +716,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
                         .unwrap_or(list.len());
                     for &v in list[..cut].iter().chain(ends.iter()) {
                         let b = p.pt_item[v as usize];
-                        let j = self.pos[b as usize] as isize;
+                        let j = self.pos_of(b);
                         if (s..=e).contains(&j) {
                             continue;
                         }
@@ -539,7 +763,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
                     .unwrap_or(list.len());
                 for &v in list[..cut].iter().chain(ends.iter()) {
                     let b = p.pt_item[v as usize];
-                    let j = self.pos[b as usize] as isize;
+                    let j = self.pos_of(b);
                     if j == i {
                         continue;
                     }
@@ -612,7 +836,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
         }
         let a = rng.below(n) as u32;
         let near = |it: u32, rng: &mut Rng| -> Option<u32> {
-            let i = self.pos[it as usize] as isize;
+            let i = self.pos_of(it);
             let u = if rng.next() & 1 == 0 {
                 self.x(i)
             } else {
@@ -626,11 +850,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
         };
         let b = near(a, rng)?;
         let c = near(if rng.next() & 1 == 0 { a } else { b }, rng)?;
-        let mut q = [
-            self.pos[a as usize] as isize,
-            self.pos[b as usize] as isize,
-            self.pos[c as usize] as isize,
-        ];
+        let mut q = [self.pos_of(a), self.pos_of(b), self.pos_of(c)];
         q.sort_unstable();
         (q[0] < q[1] && q[1] < q[2] && q[2] - q[0] <= self.max_run).then_some(q)
     }
