@@ -11,11 +11,15 @@
 //! 1. Per patch, cutting planes perpendicular to the longer side `u` of the patch's oriented
 //!    box (top = area-weighted mean normal), spaced `d_p = 2·r − d_o` *on the surface*: where
 //!    the patch is steep along `u` the planes come closer ([`raster::plane_positions`]), so
-//!    domes and cylinders are covered to their borders.
+//!    domes and cylinders are covered to their borders. Elongated patches whose planes cross
+//!    them once either way (a disc's side band) get the planes perpendicular to the shorter
+//!    side instead: strokes along the band ([`StrokeDirection`]), fewer stroke ends and links.
 //! 2. Plane/mesh intersections as polylines with surface normals, resampled at the point
 //!    spacing, offset by the stand-off along the normal (spray direction = −normal).
 //! 3. Stroke ends: extended by the overspray length past outer edges of the part (mesh
-//!    boundaries and convex sharp edges; points with `on_part = false`), stopped at borders
+//!    boundaries and convex sharp edges; points with `on_part = false`) while the spray axis
+//!    from the extended TCP misses the part (else the spray would coat another surface a second
+//!    time, [`CoverOptions::extension_clear_range`]), stopped at borders
 //!    shared with neighbouring patches (a symmetric footprint ending at a border plus the
 //!    neighbour's starting there add up to an unbroken stroke, so no trim is needed) and at
 //!    concave edges.
@@ -117,6 +121,23 @@ impl ToolParams {
     }
 }
 
+/// Which way the strokes of a patch run relative to its oriented box (the patch frame's longer
+/// side `u` and shorter side `v`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StrokeDirection {
+    /// Cutting planes perpendicular to the longer side, strokes across it (the original's rule:
+    /// many short strokes).
+    AcrossLongSide,
+    /// Cutting planes perpendicular to the shorter side, strokes along the longer side: fewer,
+    /// longer strokes, so fewer stroke ends and turns (a narrow band such as the side of a
+    /// disc gets strokes around it instead of many short ones across it). Where a plane would
+    /// cross the patch more than once (the segmentation guarantees single crossings only
+    /// across the long side), or where the patch's box is less elongated than
+    /// [`CoverOptions::along_min_aspect`], the patch keeps [`StrokeDirection::AcrossLongSide`].
+    AlongLongSide,
+}
+
 /// Options of [`cover`] (SI units).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -128,6 +149,16 @@ pub struct CoverOptions {
     pub overspray: Option<f64>,
     /// Trim at borders shared with a neighbouring patch (m). Default 0 (see the crate docs).
     pub shared_trim: f64,
+    /// Which way the strokes of a patch run. Default [`StrokeDirection::AlongLongSide`].
+    pub stroke_direction: StrokeDirection,
+    /// [`StrokeDirection::AlongLongSide`] applies to patches whose box's long side is at least
+    /// this many times its short side. Default 2.
+    pub along_min_aspect: f64,
+    /// An overspray extension stops where the spray axis from its TCP would hit the part
+    /// within this multiple of the stand-off (the spray would coat another surface of the part
+    /// a second time, e.g. the dome beyond a disc's rim); 0 disables the check. Default 2.5
+    /// (the jet's range of the coating model).
+    pub extension_clear_range: f64,
     /// Edges whose faces' normals differ by more than this count as sharp (rad): convex ones
     /// are outer edges, concave ones stop strokes. Default 30°.
     pub sharp_angle: f64,
@@ -157,6 +188,9 @@ impl Default for CoverOptions {
             point_spacing: 0.010,
             overspray: None,
             shared_trim: 0.0,
+            extension_clear_range: 2.5,
+            stroke_direction: StrokeDirection::AlongLongSide,
+            along_min_aspect: 2.0,
             sharp_angle: deg(30.0),
             min_gradient: 0.1,
             floor: None,
@@ -252,12 +286,15 @@ pub fn rasters(
     opts: &CoverOptions,
 ) -> Vec<PatchRaster> {
     let topo = Topology::build(mesh);
+    let prox = (opts.extension_clear_range > 0.0)
+        .then(|| grid::MeshProximity::new(mesh, raster::RAY_STEP_LIMIT));
     let ctx = raster::RasterContext {
         mesh,
         topo: &topo,
         seg,
         tool,
         opts,
+        prox: prox.as_ref(),
     };
     seg.patches.iter().filter_map(|p| ctx.raster(p)).collect()
 }

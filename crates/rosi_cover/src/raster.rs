@@ -8,8 +8,9 @@ use rosi_core::path::PathPoint;
 use rosi_core::{FaceId, PatchId};
 use rosi_segment::{Patch, PatchFrame, Segmentation};
 
+use crate::grid::MeshProximity;
 use crate::slice::{slice, CutLine, CutPoint};
-use crate::{CoverOptions, ToolParams};
+use crate::{CoverOptions, StrokeDirection, ToolParams};
 
 /// The strokes of one patch, in sweep order (along the frame's `u`), each running towards
 /// `+v` (before zig-zag linking reverses every other one).
@@ -38,7 +39,15 @@ pub(crate) struct RasterContext<'a> {
     pub seg: &'a Segmentation,
     pub tool: &'a ToolParams,
     pub opts: &'a CoverOptions,
+    /// Distance queries for the clear-extension check (`None`: no check).
+    pub prox: Option<&'a MeshProximity<'a>>,
 }
+
+/// Largest step of the sphere tracing in [`RasterContext::spray_hits_part`] (m).
+pub(crate) const RAY_STEP_LIMIT: f64 = 0.05;
+
+/// A ray counts as hitting the part when it comes this close to it (m).
+const RAY_HIT: f64 = 0.001;
 
 /// The cutting-plane positions along `frame.u` for `faces`: the surface distance between
 /// neighbouring planes is estimated per band of the sweep from the steepest face there
@@ -172,6 +181,25 @@ impl RasterContext<'_> {
         }
     }
 
+    /// Whether the spray axis from `tcp` along `dir` meets the part within
+    /// [`CoverOptions::extension_clear_range`] stand-offs (sphere tracing on the distance to
+    /// the mesh).
+    fn spray_hits_part(&self, tcp: &Point3, dir: &Vector3) -> bool {
+        let Some(prox) = self.prox else {
+            return false;
+        };
+        let range = self.opts.extension_clear_range * self.tool.standoff;
+        let mut t = 0.0;
+        while t < range {
+            let d = prox.distance(&(tcp + dir * t), RAY_STEP_LIMIT);
+            if d < RAY_HIT {
+                return true;
+            }
+            t += d;
+        }
+        false
+    }
+
     fn overspray(&self) -> f64 {
         self.opts.overspray.unwrap_or(self.tool.tool_radius)
     }
@@ -199,6 +227,9 @@ impl RasterContext<'_> {
                         let d = (i as f64 * step).min(ext);
                         let p = last.p + t * d;
                         if self.opts.floor.is_some_and(|f| p.coords.dot(&up) < f) {
+                            break;
+                        }
+                        if self.spray_hits_part(&(p + last.n * self.tool.standoff), &-last.n) {
                             break;
                         }
                         pts.push(SurfPoint {
@@ -250,16 +281,45 @@ impl RasterContext<'_> {
 
     /// The raster of `patch`.
     pub fn raster(&self, patch: &Patch) -> Option<PatchRaster> {
-        let frame = self.seg.frame(self.mesh, patch.id)?;
+        let across = self.seg.frame(self.mesh, patch.id)?;
         let spacing = self.tool.spacing();
-        let planes = plane_positions(
-            self.mesh,
-            &patch.faces,
-            &frame,
-            spacing,
-            self.opts.min_gradient,
-        );
-        let cuts = slice(self.mesh, &patch.faces, &frame.u, &planes);
+        let cut = |frame: &PatchFrame| {
+            let planes = plane_positions(
+                self.mesh,
+                &patch.faces,
+                frame,
+                spacing,
+                self.opts.min_gradient,
+            );
+            slice(self.mesh, &patch.faces, &frame.u, &planes)
+        };
+        let pieces = |cuts: &[Vec<CutLine>]| {
+            cuts.iter()
+                .map(|lines| lines.iter().filter(|l| l.points.len() >= 2).count())
+                .max()
+                .unwrap_or(0)
+        };
+        let (frame, cuts) = match self.opts.stroke_direction {
+            StrokeDirection::AcrossLongSide => (across, cut(&across)),
+            StrokeDirection::AlongLongSide
+                if across.max[0] - across.min[0]
+                    < self.opts.along_min_aspect * (across.max[1] - across.min[1]) =>
+            {
+                (across, cut(&across))
+            }
+            StrokeDirection::AlongLongSide => {
+                let along = along_long_side(&across);
+                let c = cut(&along);
+                // The segmentation makes patches sliceable across their long side; along it a
+                // plane may cross the patch twice (a half ring): keep the original direction
+                // there, so that zig-zag links stay short.
+                if pieces(&c) <= 1 {
+                    (along, c)
+                } else {
+                    (across, cut(&across))
+                }
+            }
+        };
         let mut strokes = Vec::new();
         for lines in cuts {
             let mut pieces: Vec<Vec<PathPoint>> = lines
@@ -279,6 +339,19 @@ impl RasterContext<'_> {
             patch: patch.id,
             strokes,
         })
+    }
+}
+
+/// The frame turned a quarter about `w` so that the cutting planes are perpendicular to the
+/// shorter side: `u' = v`, `v' = −u` (still `v' = w × u'`).
+fn along_long_side(f: &PatchFrame) -> PatchFrame {
+    PatchFrame {
+        origin: f.origin,
+        u: f.v,
+        v: -f.u,
+        w: f.w,
+        min: [f.min[1], -f.max[0], f.min[2]],
+        max: [f.max[1], -f.min[0], f.max[2]],
     }
 }
 
@@ -306,5 +379,80 @@ fn trim_end(pts: &mut Vec<SurfPoint>, length: f64) {
             return;
         }
         acc += l;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "tests")]
+
+    use rosi_core::Warnings;
+    use rosi_segment::{segment, SegmentOptions};
+    use rosi_shapes::{generate, ShapeKind, ShapeOptions};
+
+    use crate::{rasters, CoverOptions, StrokeDirection, ToolParams};
+
+    fn demonstrator_rasters(opts: &CoverOptions) -> Vec<crate::PatchRaster> {
+        let mesh = generate(
+            ShapeKind::Demonstrator,
+            &ShapeOptions::default().with_target_triangles(4_000),
+        );
+        let seg = segment(&mesh, &SegmentOptions::default(), &mut Warnings::new());
+        let tool = ToolParams::from_task(&rosi_cell::Project::default().tasks[0]);
+        let floor = mesh.bounding_box().map(|b| b.min.z);
+        rasters(&mesh, &seg, &tool, &opts.clone().with_floor(floor))
+    }
+
+    /// The side band of the disc (35 mm high, normals horizontal): the patches whose strokes
+    /// aim horizontally.
+    fn side_bands(r: &[crate::PatchRaster]) -> Vec<&crate::PatchRaster> {
+        r.iter()
+            .filter(|p| p.strokes.iter().flatten().all(|q| q.dir.z.abs() < 0.2))
+            .collect()
+    }
+
+    #[test]
+    fn the_disc_side_band_gets_strokes_around_it() {
+        // Along the band: one stroke around each half instead of one every 50 mm across it.
+        let along = demonstrator_rasters(&CoverOptions::default());
+        let bands = side_bands(&along);
+        assert_eq!(bands.len(), 2);
+        for b in &bands {
+            assert_eq!(b.strokes.len(), 1, "{:?}", b.patch);
+        }
+        let across = demonstrator_rasters(&CoverOptions {
+            stroke_direction: StrokeDirection::AcrossLongSide,
+            ..CoverOptions::default()
+        });
+        for b in side_bands(&across) {
+            assert!(b.strokes.len() > 10, "{:?}", b.patch);
+        }
+    }
+
+    #[test]
+    fn extensions_stop_where_the_spray_would_land_on_the_part() {
+        // Strokes across the side band run up past its top edge; extended straight up they
+        // would spray horizontally onto the dome. With the check, no extension point of a
+        // horizontally aiming stroke rises more than a point spacing above the disc top
+        // (z = 35 mm); without it they rise a tool radius (50 mm) above the band's top edge.
+        let opts = CoverOptions {
+            stroke_direction: StrokeDirection::AcrossLongSide,
+            ..CoverOptions::default()
+        };
+        let top = |o: &CoverOptions| {
+            side_bands(&demonstrator_rasters(o))
+                .iter()
+                .flat_map(|b| b.strokes.iter().flatten())
+                .filter(|q| !q.on_part)
+                .map(|q| q.surface.z)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let checked = top(&opts);
+        assert!(checked < 0.035 + 0.011, "{checked}");
+        let unchecked = top(&CoverOptions {
+            extension_clear_range: 0.0,
+            ..opts
+        });
+        assert!(unchecked > 0.07, "{unchecked}");
     }
 }
