@@ -14,7 +14,9 @@
 //!   alternatives (Held & Karp, "A dynamic programming approach to sequencing problems", 1962);
 //! - above that, a nearest-neighbour construction over k-nearest-neighbour lists (kd-tree),
 //!   then local search restricted to the neighbour lists: Lin–Kernighan-style chains of 2-opt
-//!   flips (depth [`OrderOptions::lk_depth`], best flip per level), Or-opt (chains of up to three
+//!   flips (depth [`OrderOptions::lk_depth`], the [`OrderOptions::lk_breadth`] best first flips,
+//!   then the best flip per level, evaluated on a virtual tour so that only the kept chain
+//!   touches the array), Or-opt (chains of up to three
 //!   items, inserted either way round; a single item may change its alternative where it
 //!   lands), per-item re-selection of the alternative, and "don't look bits" (a work queue of
 //!   items whose surroundings changed), as in Bentley, "Fast algorithms for geometric traveling
@@ -24,9 +26,12 @@
 //!   repair, kept only when the tour got shorter, undone otherwise. The budget is a count of
 //!   kicks, never wall-clock time, so the same input always gives the same tour.
 //!
-//! The tour is kept in an array, so a flip costs O(length of the reversed run); with the start
-//! fixed at one end the shorter side cannot be chosen. That makes kicks O(n) on large instances
-//! and is why [`OrderOptions::max_kicks`] caps them.
+//! The tour is kept in a cyclic array of slots through the depot that may be read either way,
+//! so a flip reverses the shorter side: reversing the other side and reading the cycle
+//! backwards gives the same tour, when the cost is symmetric, every alternative has a reversed
+//! twin and the depot's two legs cost the same both ways (a closed tour, or no start point).
+//! An open tour from a start point flips the run itself. A flip is still O(n) in the worst
+//! case, which is why [`OrderOptions::max_kicks`] caps the kicks.
 //!
 //! 2-opt and reversed Or-opt insertions reverse a run of items, so they need every alternative to
 //! have a reversed twin (entry and exit swapped) and a symmetric cost; otherwise only forward
@@ -115,11 +120,17 @@ pub struct OrderOptions {
     /// Largest exact work `2^n · A²` (A = total alternatives) accepted before falling back to
     /// the heuristic. Default 1.5·10⁸ (10 items with 4 alternatives each: 1.6·10⁶).
     pub exact_max_work: u64,
-    /// Candidate neighbours per endpoint for the local search. Default 10.
+    /// Candidate neighbours per endpoint for the local search. Default 8.
     pub neighbours: usize,
     /// Longest chain of 2-opt flips in one Lin–Kernighan-style step (1 = plain 2-opt).
-    /// Default 3.
+    /// Default 6.
     pub lk_depth: usize,
+    /// First flips tried per chain start (the best ones by gain), each continued with the
+    /// best flip per level. Default 3.
+    pub lk_breadth: usize,
+    /// A kick is kept when the repaired tour is at most this fraction of the mean leg longer
+    /// than before (0: only improvements); the best tour seen is returned. Default 0.
+    pub accept_worse: f64,
     /// Kick shape: a kick swaps two runs cut next to three spatially near items; with `k > 0`,
     /// half the kicks (at random) instead swap two adjacent random runs of 1..=k items each.
     /// Default 10.
@@ -132,8 +143,8 @@ pub struct OrderOptions {
     pub kicks_per_item: usize,
     /// Lower bound on the kicks overall (small instances). Default 2000.
     pub min_kicks: usize,
-    /// Upper bound on the kicks overall. Default 4000 (a kick costs O(n) array work, so this
-    /// bounds large instances: about 2 s at 5000 items).
+    /// Upper bound on the kicks overall. Default 4000 (kicks applied to the tour cost array
+    /// work up to n/2 per flip, so this bounds large instances: about 1.3 s at 5000 items).
     pub max_kicks: usize,
     /// Seed of the kick positions. Default 0x5eed.
     pub seed: u64,
@@ -145,8 +156,10 @@ impl Default for OrderOptions {
             return_to_start: false,
             exact_max_items: 10,
             exact_max_work: 150_000_000,
-            neighbours: 10,
-            lk_depth: 3,
+            neighbours: 8,
+            lk_depth: 6,
+            lk_breadth: 3,
+            accept_worse: 0.0,
             kick_span: 10,
             max_run: usize::MAX,
             kicks_per_item: 4,

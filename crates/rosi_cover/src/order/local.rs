@@ -50,6 +50,10 @@ struct Search<'p, 'a, C> {
     /// Scratch buffer of rotations.
     scratch: Vec<u32>,
     nb: knn::Neighbours,
+    /// `nb_cost[nb_off[u] + k]` is the travel cost from endpoint `u` to its `k`-th neighbour.
+    nb_cost: Vec<f64>,
+    /// Offsets into `nb_cost` per endpoint.
+    nb_off: Vec<u32>,
     /// The cost is symmetric, so a run may be reversed if all its items have twins.
     symmetric: bool,
     /// Every alternative has a reversed twin (no per-run check needed).
@@ -63,10 +67,50 @@ struct Search<'p, 'a, C> {
     len: f64,
     /// Longest chain of 2-opt flips in one Lin–Kernighan step.
     lk_depth: usize,
+    /// Alternatives tried for the first flip of a chain.
+    lk_breadth: usize,
+    /// Kicks accepted up to this fraction of the mean leg longer.
+    accept_worse: f64,
     /// Kick run length (0: spatial kicks).
     kick_span: usize,
     /// Longest run of positions a move may reverse or shift (array moves cost O(run)).
     max_run: isize,
+}
+
+impl<'p, 'a, C: TravelCost> Search<'p, 'a, C> {
+    /// A search over `p` (at least one item) before construction.
+    fn new(p: &'p Problem<'a, C>, opts: &OrderOptions) -> Self {
+        let n = p.n_items();
+        let nb = knn::k_nearest(&p.pts, &p.pt_item, opts.neighbours.max(1));
+        let (nb_cost, nb_off) = neighbour_costs(p, &nb);
+        Search {
+            p,
+            n: n as isize,
+            cyc: Vec::new(),
+            slot_of: vec![0; n],
+            depot_slot: 0,
+            backwards: false,
+            phys_alt: vec![0; n],
+            flip_either_side: p.reversible() && (p.ret || p.start.is_none()),
+            scratch: Vec::new(),
+            nb,
+            nb_cost,
+            nb_off,
+            symmetric: p.cost.is_symmetric(),
+            all_twins: p.reversible(),
+            twins: item_twins(p),
+            queue: VecDeque::with_capacity(n),
+            queued: vec![false; n],
+            journal: Vec::new(),
+            recording: false,
+            len: 0.0,
+            lk_depth: opts.lk_depth.max(1),
+            lk_breadth: opts.lk_breadth.max(1),
+            accept_worse: opts.accept_worse.max(0.0),
+            kick_span: opts.kick_span,
+            max_run: opts.max_run.clamp(1, isize::MAX as usize) as isize,
+        }
+    }
 }
 
 /// Runs the heuristic; returns the chosen global alternatives in tour order.
@@ -75,30 +119,7 @@ pub(super) fn solve<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOptions) -> V
     if n == 0 {
         return Vec::new();
     }
-    let nb = knn::k_nearest(&p.pts, &p.pt_item, opts.neighbours.max(1));
-    let mut s = Search {
-        p,
-        n: n as isize,
-        cyc: Vec::new(),
-        slot_of: vec![0; n],
-        depot_slot: 0,
-        backwards: false,
-        phys_alt: vec![0; n],
-        flip_either_side: p.reversible() && (p.ret || p.start.is_none()),
-        scratch: Vec::new(),
-        nb,
-        symmetric: p.cost.is_symmetric(),
-        all_twins: p.reversible(),
-        twins: item_twins(p),
-        queue: VecDeque::with_capacity(n),
-        queued: vec![false; n],
-        journal: Vec::new(),
-        recording: false,
-        len: 0.0,
-        lk_depth: opts.lk_depth.max(1),
-        kick_span: opts.kick_span,
-        max_run: opts.max_run.clamp(1, isize::MAX as usize) as isize,
-    };
+    let mut s = Search::new(p, opts);
     s.construct();
     for k in 0..n {
         s.push(s.item_at(k as isize));
@@ -125,35 +146,27 @@ pub(super) fn solve<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOptions) -> V
 /// Nearest-neighbour construction only (for tests: the local search must never be worse).
 #[cfg(test)]
 pub(super) fn construct_only<C: TravelCost>(p: &Problem<'_, C>, opts: &OrderOptions) -> Vec<u32> {
-    let n = p.n_items();
-    if n == 0 {
+    if p.n_items() == 0 {
         return Vec::new();
     }
-    let mut s = Search {
-        p,
-        n: n as isize,
-        cyc: Vec::new(),
-        slot_of: vec![0; n],
-        depot_slot: 0,
-        backwards: false,
-        phys_alt: vec![0; n],
-        flip_either_side: p.reversible() && (p.ret || p.start.is_none()),
-        scratch: Vec::new(),
-        nb: knn::k_nearest(&p.pts, &p.pt_item, opts.neighbours.max(1)),
-        symmetric: p.cost.is_symmetric(),
-        all_twins: p.reversible(),
-        twins: item_twins(p),
-        queue: VecDeque::new(),
-        queued: vec![false; n],
-        journal: Vec::new(),
-        recording: false,
-        len: 0.0,
-        lk_depth: opts.lk_depth.max(1),
-        kick_span: opts.kick_span,
-        max_run: opts.max_run.clamp(1, isize::MAX as usize) as isize,
-    };
+    let mut s = Search::new(p, opts);
     s.construct();
     s.result()
+}
+
+/// The travel cost from every endpoint to each of its neighbours, flat, with offsets.
+fn neighbour_costs<C: TravelCost>(
+    p: &Problem<'_, C>,
+    nb: &knn::Neighbours,
+) -> (Vec<f64>, Vec<u32>) {
+    let mut cost = Vec::new();
+    let mut off = Vec::with_capacity(p.pts.len() + 1);
+    off.push(0);
+    for u in 0..p.pts.len() as u32 {
+        cost.extend(nb.of(u).iter().map(|&v| p.link(u, v)));
+        off.push(cost.len() as u32);
+    }
+    (cost, off)
 }
 
 /// Whether each item's alternatives all have reversed twins.
@@ -235,6 +248,12 @@ impl<C: TravelCost> Search<'_, '_, C> {
         if q >= 0 && q < self.n {
             self.push(self.item_at(q));
         }
+    }
+
+    /// The costs from `u` to its neighbours, in [`knn::Neighbours::of`] order.
+    #[inline]
+    fn nb_costs(&self, u: u32) -> &[f64] {
+        &self.nb_cost[self.nb_off[u as usize] as usize..self.nb_off[u as usize + 1] as usize]
     }
 
     /// Slots in the cycle.
@@ -595,82 +614,134 @@ impl<C: TravelCost> Search<'_, '_, C> {
             && (self.all_twins || (i..=j).all(|q| self.twins[self.v_at(flips, q).0 as usize]))
     }
 
-    /// Lin–Kernighan-style chain of 2-opt flips from both ends of `a` (depth `lk_depth`,
-    /// breadth 1: the best flip at each level), keeping the best prefix of the chain. The
-    /// chain is evaluated on a virtual tour (the array plus the pending flips, O(depth) per
-    /// look-up); only the kept prefix is applied, so rejected chains cost no array work.
-    fn try_lk(&mut self, a: u32) -> bool {
+    /// The 2-opt flips that join endpoint `u` to one of its candidate neighbours on the
+    /// virtual tour (the array plus `flips`), with a positive partial gain `total + g1 −
+    /// c(u, v)`: `(flip gain, lo, hi, next u, item of v)`, in candidate order.
+    fn lk_moves(
+        &self,
+        flips: &[(isize, isize)],
+        used: &[u32],
+        u: u32,
+        total: f64,
+        out: &mut Vec<(f64, isize, isize, u32, u32)>,
+    ) {
+        out.clear();
         let p = self.p;
+        let Some((exit_side, e_u, partner)) = self.vside(flips, u) else {
+            return;
+        };
+        let g1 = self.vedge(flips, e_u);
+        let gstar = total + g1;
+        let iu = self.vpos(flips, p.pt_item[u as usize]);
+        let ends = [self.vx(flips, self.n - 1), self.vy(flips, 0)];
+        let list = self.nb.of(u);
+        let costs = self.nb_costs(u);
+        let cut = costs
+            .iter()
+            .position(|&c| gstar - c <= EPS)
+            .unwrap_or(list.len());
+        let ends = ends.map(|v| (v, self.link(u, v)));
+        let cands = list[..cut]
+            .iter()
+            .copied()
+            .zip(costs[..cut].iter().copied());
+        for (v, c_uv) in cands.chain(ends) {
+            let b = p.pt_item[v as usize];
+            if used.contains(&b) {
+                continue;
+            }
+            let j = self.vpos(flips, b);
+            let alt_b = self.v_at(flips, j).1 as usize;
+            // The flip replaces edges (u, partner) and (v, t4) by (u, v) and (partner, t4);
+            // the link directions are those of the array after the flip.
+            let (lo, hi, t4, e2, xl, xh, yl, yh);
+            if exit_side {
+                if v != p.exit[alt_b] {
+                    continue;
+                }
+                t4 = self.vy(flips, j + 1);
+                (lo, hi) = (iu.min(j), iu.max(j));
+                e2 = self.link(v, t4);
+                (xl, xh, yl, yh) = if iu < j {
+                    (u, v, partner, t4)
+                } else {
+                    (v, u, t4, partner)
+                };
+            } else {
+                if v != p.entry[alt_b] {
+                    continue;
+                }
+                t4 = self.vx(flips, j - 1);
+                (lo, hi) = (iu.min(j) - 1, iu.max(j) - 1);
+                e2 = self.link(t4, v);
+                (xl, xh, yl, yh) = if iu < j {
+                    (partner, t4, u, v)
+                } else {
+                    (t4, partner, v, u)
+                };
+            }
+            if lo >= hi || hi - lo > self.max_run || gstar - c_uv <= EPS {
+                continue;
+            }
+            // One of the new edges is (u, v) either way round (the cost is symmetric here).
+            let new_other = if exit_side {
+                self.link(yl, yh)
+            } else {
+                self.link(xl, xh)
+            };
+            let gain = g1 + e2 - c_uv - new_other;
+            if self.v_can_reverse(flips, lo + 1, hi) {
+                out.push((gain, lo, hi, t4, b));
+            }
+        }
+    }
+
+    /// Lin–Kernighan-style chain of 2-opt flips from both ends of `a`: the best
+    /// [`OrderOptions::lk_breadth`] first flips, each continued to depth `lk_depth` with the
+    /// best flip per level; the first chain whose best prefix gains is applied. Chains are
+    /// evaluated on a virtual tour (the array plus the pending flips, O(depth) per look-up);
+    /// only the kept prefix touches the array, so rejected chains cost no array work.
+    fn try_lk(&mut self, a: u32) -> bool {
         let i = self.pos_of(a);
+        let mut firsts = Vec::new();
+        let mut moves = Vec::new();
         for start in [self.x(i), self.y(i)] {
-            let mut flips: Vec<(isize, isize)> = Vec::with_capacity(self.lk_depth);
-            let mut total = 0.0;
-            // (gain, flips kept)
-            let mut best = (EPS, 0_usize);
-            let mut used: Vec<u32> = vec![a];
-            let mut u = start;
-            for _ in 0..self.lk_depth {
-                let Some((exit_side, e_u, _)) = self.vside(&flips, u) else {
-                    break;
-                };
-                let gstar = total + self.vedge(&flips, e_u);
-                let iu = self.vpos(&flips, p.pt_item[u as usize]);
-                let ends = [self.vx(&flips, self.n - 1), self.vy(&flips, 0)];
-                let list = self.nb.of(u);
-                let cut = list
-                    .iter()
-                    .position(|&v| gstar - self.link(u, v) <= EPS)
-                    .unwrap_or(list.len());
-                // (flip gain, lo, hi, next u)
-                let mut pick: Option<(f64, isize, isize, u32)> = None;
-                let mut b_pick = a;
-                for &v in list[..cut].iter().chain(ends.iter()) {
-                    let b = p.pt_item[v as usize];
-                    if used.contains(&b) {
-                        continue;
-                    }
-                    let j = self.vpos(&flips, b);
-                    let (lo, hi, t4) = if exit_side {
-                        if v != self.vx(&flips, j) {
-                            continue;
-                        }
-                        (iu.min(j), iu.max(j), self.vy(&flips, j + 1))
-                    } else {
-                        if v != self.vy(&flips, j) {
-                            continue;
-                        }
-                        (iu.min(j) - 1, iu.max(j) - 1, self.vx(&flips, j - 1))
-                    };
-                    if lo >= hi || hi - lo > self.max_run || gstar - self.link(u, v) <= EPS {
-                        continue;
-                    }
-                    let gain = self.vedge(&flips, lo) + self.vedge(&flips, hi)
-                        - self.link(self.vx(&flips, lo), self.vx(&flips, hi))
-                        - self.link(self.vy(&flips, lo + 1), self.vy(&flips, hi + 1));
-                    if pick.is_none_or(|q| gain > q.0) && self.v_can_reverse(&flips, lo + 1, hi) {
-                        pick = Some((gain, lo, hi, t4));
-                        b_pick = b;
-                    }
-                }
-                let Some((gain, lo, hi, t4)) = pick else {
-                    break;
-                };
-                flips.push((lo + 1, hi));
-                total += gain;
-                used.push(b_pick);
+            self.lk_moves(&[], &[a], start, 0.0, &mut firsts);
+            // Best gain first; ties keep candidate order (deterministic).
+            firsts.sort_by(|x, y| y.0.total_cmp(&x.0));
+            firsts.truncate(self.lk_breadth);
+            for &(g1, lo1, hi1, t1, b1) in &firsts {
+                let mut flips: Vec<(isize, isize)> = vec![(lo1 + 1, hi1)];
+                let mut used: Vec<u32> = vec![a, b1];
+                let mut total = g1;
+                // (gain, flips kept)
+                let mut best = (EPS, 0_usize);
                 if total > best.0 {
-                    best = (total, flips.len());
+                    best = (total, 1);
                 }
-                if t4 == DEPOT {
-                    break;
+                let mut u = t1;
+                while u != DEPOT && flips.len() < self.lk_depth {
+                    self.lk_moves(&flips, &used, u, total, &mut moves);
+                    let Some(&(gain, lo, hi, t4, b)) =
+                        moves.iter().reduce(|x, y| if y.0 > x.0 { y } else { x })
+                    else {
+                        break;
+                    };
+                    flips.push((lo + 1, hi));
+                    total += gain;
+                    used.push(b);
+                    if total > best.0 {
+                        best = (total, flips.len());
+                    }
+                    u = t4;
                 }
-                u = t4;
-            }
-            #[cfg(test)]
-            if best.1 > 1 {
-                LK_DEEP.with(|c| c.set(c.get() + 1));
-            }
-            if best.1 > 0 {
+                if best.1 == 0 {
+                    continue;
+                }
+                #[cfg(test)]
+                if best.1 > 1 {
+                    LK_DEEP.with(|c| c.set(c.get() + 1));
+                }
                 let mut touched: Vec<isize> = Vec::with_capacity(4 * best.1);
                 for &(lo, hi) in &flips[..best.1] {
                     self.reverse(lo as usize, hi as usize);
@@ -710,9 +781,10 @@ impl<C: TravelCost> Search<'_, '_, C> {
                 for from_first in [true, false] {
                     let u = if from_first { first } else { last };
                     let list = self.nb.of(u);
-                    let cut = list
+                    let cut = self
+                        .nb_costs(u)
                         .iter()
-                        .position(|&v| self.link(u, v) >= g0)
+                        .position(|&c| c >= g0)
                         .unwrap_or(list.len());
                     for &v in list[..cut].iter().chain(ends.iter()) {
                         let b = p.pt_item[v as usize];
@@ -757,9 +829,10 @@ impl<C: TravelCost> Search<'_, '_, C> {
             let alts = p.alt_off[a as usize]..p.alt_off[a as usize + 1];
             for u in p.pt_off[a as usize]..p.pt_off[a as usize + 1] {
                 let list = self.nb.of(u);
-                let cut = list
+                let cut = self
+                    .nb_costs(u)
                     .iter()
-                    .position(|&v| self.link(u, v) >= g0)
+                    .position(|&c| c >= g0)
                     .unwrap_or(list.len());
                 for &v in list[..cut].iter().chain(ends.iter()) {
                     let b = p.pt_item[v as usize];
@@ -859,6 +932,11 @@ impl<C: TravelCost> Search<'_, '_, C> {
     /// shorter, else undo.
     fn iterate(&mut self, kicks: usize, seed: u64) {
         let mut rng = Rng(seed);
+        // A kick may make the tour up to `slack` longer (a fraction of the mean leg); the
+        // best tour seen is kept.
+        let slack = self.accept_worse * self.len / (self.n as f64 + 1.0);
+        let mut best_len = self.len;
+        let mut best = None;
         for _ in 0..kicks {
             let Some([p1, p2, p3]) = self.kick_points(&mut rng) else {
                 continue;
@@ -880,14 +958,132 @@ impl<C: TravelCost> Search<'_, '_, C> {
                 self.push_at(r);
             }
             self.local_search();
-            if self.len < old - EPS {
+            if self.len < old + slack - EPS {
                 self.recording = false;
                 self.journal.clear();
+                if self.len < best_len - EPS {
+                    best_len = self.len;
+                    if slack > 0.0 {
+                        best = Some(self.snapshot());
+                    }
+                }
             } else {
                 self.undo_to(0);
                 self.len = old;
             }
         }
         self.recording = false;
+        if let Some(b) = best {
+            if best_len < self.len {
+                self.restore(b, best_len);
+            }
+        }
+    }
+
+    fn snapshot(&self) -> (Vec<u32>, usize, bool, Vec<u32>) {
+        (
+            self.cyc.clone(),
+            self.depot_slot,
+            self.backwards,
+            self.phys_alt.clone(),
+        )
+    }
+
+    fn restore(
+        &mut self,
+        (cyc, depot_slot, backwards, phys_alt): (Vec<u32>, usize, bool, Vec<u32>),
+        len: f64,
+    ) {
+        for (k, &v) in cyc.iter().enumerate() {
+            if v != DEPOT {
+                self.slot_of[v as usize] = k as u32;
+            }
+        }
+        self.cyc = cyc;
+        self.depot_slot = depot_slot;
+        self.backwards = backwards;
+        self.phys_alt = phys_alt;
+        self.len = len;
+    }
+}
+
+#[cfg(test)]
+mod cycle_tests {
+    //! The cyclic tour (slots through the depot, read either way, shorter-side flips) against a
+    //! plain vector model of the same operations.
+    #![allow(clippy::unwrap_used, reason = "tests")]
+    use super::*;
+    use crate::order::{Euclidean, OrderItem};
+    use rosi_core::math::Point3;
+
+    fn items(n: usize) -> Vec<OrderItem> {
+        (0..n)
+            .map(|i| {
+                let x = i as f64;
+                OrderItem::segment(Point3::new(x, 0.0, 0.0), Point3::new(x, 1.0, 0.5))
+            })
+            .collect()
+    }
+
+    /// Reverses, rotations and alternative changes, applied both ways; the logical tour, the
+    /// positions and the alternatives must agree after every step.
+    fn check(start: Option<Point3>, ret: bool, expect_either_side: bool) {
+        let its = items(13);
+        let p = Problem::new(&its, start, ret, &Euclidean).unwrap();
+        let mut s = Search::new(&p, &OrderOptions::default());
+        s.construct();
+        assert_eq!(s.flip_either_side, expect_either_side);
+        let mut model: Vec<(u32, u32)> = (0..13)
+            .map(|q| (s.item_at(q), s.alt_of(s.item_at(q))))
+            .collect();
+        let mut rng = Rng(7);
+        let mut flipped_other_side = false;
+        for step in 0..400 {
+            let i = rng.below(13);
+            let j = i + rng.below(13 - i);
+            match step % 3 {
+                0 | 1 => {
+                    let was = s.backwards;
+                    s.reverse(i, j);
+                    flipped_other_side |= s.backwards != was;
+                    model[i..=j].reverse();
+                    for e in &mut model[i..=j] {
+                        e.1 = p.rev[e.1 as usize];
+                    }
+                }
+                _ => {
+                    let k = rng.below(j - i + 1);
+                    s.rotate_left(i, j, k);
+                    model[i..=j].rotate_left(k);
+                    let it = model[i].0;
+                    let other = p.rev[model[i].1 as usize];
+                    s.set_alt(it, other);
+                    model[i].1 = other;
+                }
+            }
+            for (q, &(it, a)) in model.iter().enumerate() {
+                assert_eq!(s.item_at(q as isize), it, "step {step} position {q}");
+                assert_eq!(s.pos_of(it), q as isize, "step {step} item {it}");
+                assert_eq!(s.alt_of(it), a, "step {step} item {it}");
+            }
+            let alts: Vec<u32> = model.iter().map(|e| e.1).collect();
+            assert_eq!(s.result(), alts);
+        }
+        assert_eq!(flipped_other_side, expect_either_side);
+    }
+
+    #[test]
+    fn closed_tour_flips_either_side() {
+        check(Some(Point3::new(0.0, -1.0, 0.0)), true, true);
+    }
+
+    #[test]
+    fn free_ends_flip_either_side() {
+        check(None, false, true);
+    }
+
+    #[test]
+    fn open_tour_from_a_start_flips_the_run_itself() {
+        check(Some(Point3::new(0.0, -1.0, 0.0)), false, false);
     }
 }
