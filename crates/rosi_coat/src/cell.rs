@@ -60,9 +60,13 @@ pub struct CellCoating {
 
 /// Simulate every enabled task of `project` whose trajectory is in `trajectories` (matched by
 /// task name) on the world-frame `world`: spray tasks with [`SprayGun::for_task`], dry tasks
-/// with [`Dryer::for_task`]. Spray metrics use the task's nominal film
-/// ([`SprayGun::nominal_film`] at its speed and stroke spacing) as target unless
-/// `opts.metrics.target` is set; drying metrics judge the dose against the summed film.
+/// with [`Dryer::for_task`]. Spray metrics use the task's nominal film as target unless
+/// `opts.metrics.target` is set: [`SprayGun::nominal_film`] at its speed and the stroke spacing
+/// its paths use (the plain rule `2r − overlap`), i.e. the film of an endless raster on a plane,
+/// flow · solids · deposition efficiency / (speed · spacing) — what the paths deliver where the
+/// aim point moves at the process speed and neighbouring strokes overlap as planned (the
+/// strokes over curved surfaces are timed for that). Drying metrics judge the dose against the
+/// summed film.
 ///
 /// # Errors
 /// [`CoatError::Invalid`] for invalid parameters or trajectories (naming the task).

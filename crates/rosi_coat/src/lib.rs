@@ -44,7 +44,10 @@ pub use simulate::{
     gun_events, simulate, simulate_events, Field, GunEvent, Scene, SimulationOptions,
     SurfaceSamples,
 };
-pub use tune::{raster_cv, tune_raster, RasterLayout, RasterTuneOptions, RasterTuning};
+pub use tune::{
+    raster_cv, stroke_layout, tune_raster, RasterLayout, RasterTuneOptions, RasterTuning,
+    StrokeLayout,
+};
 
 /// A coating simulation that cannot run.
 #[derive(Debug, thiserror::Error)]

@@ -232,6 +232,43 @@ pub fn tune_raster(
     })
 }
 
+/// The stroke layout a task's paths use: the stroke spacing and how far strokes run past
+/// outer edges.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StrokeLayout {
+    /// Stroke spacing on the surface, metres.
+    pub spacing: f64,
+    /// Stroke extension past outer edges, metres.
+    pub end_extension: f64,
+}
+
+/// The stroke layout of a task (closing the loop of the coating model into the paths): for a
+/// spray task the spacing of the optimised layout of [`tune_raster`] (default options, the
+/// task's gun, at most the plain rule's stroke count on the 0.30 m plate) and its end extension;
+/// for a dry task, or when tuning fails, the plain rule `2r − overlap` and the tool radius.
+#[must_use]
+pub fn stroke_layout(t: &rosi_cell::TaskSettings) -> StrokeLayout {
+    let plain = StrokeLayout {
+        spacing: t.stroke_spacing(),
+        end_extension: t.tool_radius,
+    };
+    if t.process != rosi_cell::Process::Spray {
+        return plain;
+    }
+    let gun = crate::SprayGun::for_task(t);
+    match tune_raster(
+        &gun.footprint,
+        t.stroke_spacing(),
+        &RasterTuneOptions::default(),
+    ) {
+        Ok(r) if r.optimised.spacing.is_finite() && r.optimised.spacing > 0.0 => StrokeLayout {
+            spacing: r.optimised.spacing,
+            end_extension: r.end_extension,
+        },
+        _ => plain,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -85,6 +85,13 @@ pub struct ToolParams {
     pub speed: f64,
     /// How to move between patches.
     pub transition: TransitionStrategy,
+    /// Stroke spacing on the surface (m); `None`: the plain rule 2·r − d_o.
+    #[serde(default)]
+    pub stroke_spacing: Option<f64>,
+    /// How far strokes run past outer edges (m) unless [`CoverOptions::overspray`] is set;
+    /// `None`: the tool radius.
+    #[serde(default)]
+    pub end_extension: Option<f64>,
 }
 
 impl ToolParams {
@@ -98,12 +105,21 @@ impl ToolParams {
             standoff,
             speed,
             transition: TransitionStrategy::Auto,
+            stroke_spacing: None,
+            end_extension: None,
         }
     }
 
-    /// The parameters of a project task.
+    /// The parameters of a project task, with the end extension the coating model finds for
+    /// its tool ([`rosi_coat::stroke_layout`]: for a spray task how far the gun's footprint
+    /// must pass an edge for the edge to get 98 % of the film, for a dry task the tool
+    /// radius). The spacing stays the plain rule: the model's optimised spacing (51.5 mm for
+    /// the default gun instead of 50) lowers the demonstrator's CV by only 0.5 points and
+    /// raises its transition share past issue 6's 5 %; set [`ToolParams::stroke_spacing`] to
+    /// `rosi_coat::stroke_layout(t).spacing` to use it.
     #[must_use]
     pub fn from_task(t: &TaskSettings) -> Self {
+        let layout = rosi_coat::stroke_layout(t);
         Self {
             task: t.task.clone(),
             tool_radius: t.tool_radius,
@@ -111,13 +127,19 @@ impl ToolParams {
             standoff: t.standoff,
             speed: t.speed,
             transition: t.transition,
+            stroke_spacing: None,
+            end_extension: Some(layout.end_extension),
         }
     }
 
-    /// The stroke spacing d_p = 2·r − d_o (m), at least a tenth of the radius.
+    /// The stroke spacing: [`ToolParams::stroke_spacing`] or d_p = 2·r − d_o (m), at least a
+    /// tenth of the radius.
     #[must_use]
     pub fn spacing(&self) -> f64 {
-        (2.0 * self.tool_radius - self.overlap).max(0.1 * self.tool_radius)
+        self.stroke_spacing
+            .filter(|s| s.is_finite() && *s > 0.0)
+            .unwrap_or(2.0 * self.tool_radius - self.overlap)
+            .max(0.1 * self.tool_radius)
     }
 }
 

@@ -201,7 +201,10 @@ impl RasterContext<'_> {
     }
 
     fn overspray(&self) -> f64 {
-        self.opts.overspray.unwrap_or(self.tool.tool_radius)
+        self.opts
+            .overspray
+            .or(self.tool.end_extension)
+            .unwrap_or(self.tool.tool_radius)
     }
 
     /// Apply the end rule at the start (`at_start`) or end of `pts`.

@@ -157,6 +157,11 @@ fn cell_stage_reports_both_tasks() {
     assert!((film.target_um - 52.0).abs() < 0.01, "{film:?}");
     assert!(film.coverage_percent > 90.0 && film.cv_percent > 0.0);
     let raster = film.raster.as_ref().unwrap();
+    // The layout the model would feed into the paths: the optimised spacing and the end
+    // extension of the raster figures.
+    let layout = rosi_coat::stroke_layout(spray);
+    assert!((layout.spacing - 0.0515).abs() < 0.0005, "{layout:?}");
+    assert!((layout.end_extension * 1e3 - raster.end_extension_mm).abs() < 1e-3);
     assert!(raster.optimised_cv_percent < raster.plain_cv_percent);
     assert!(f[1].drying.as_ref().unwrap().dried_percent_of_sprayed > 50.0);
     let faces = c.film_faces_um();
