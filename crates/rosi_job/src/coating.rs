@@ -452,6 +452,53 @@ mod tests {
     }
 
     #[test]
+    fn demonstrator_film_is_near_the_target_with_collisions_off() {
+        // Regression (issue 8): with the TCP at the process speed over the dome (the aim
+        // point 2.2 times slower), overspray extensions spraying the dome from the side band
+        // and the ring from the rim fillet, and 28 short strokes across the 35 mm side band,
+        // the demonstrator got a mean of 114 µm for the 52 µm target at a CV of 34 %. The whole
+        // chain here (segment, cover, motion without collision checks, coating): mean within
+        // 35 % of the target, CV under 24 % (measured: +24 %, 20.8 %), everything covered.
+        let mut project = Project::default();
+        project.tasks[1].enabled = false;
+        let mesh = generate(
+            ShapeKind::Demonstrator,
+            &ShapeOptions::default().with_target_triangles(4000),
+        );
+        let wobj = crate::place_workpiece(&mesh, &project);
+        let mut world = mesh.clone();
+        world.transform(|p| wobj * p, |n| wobj.rotation * n);
+        let mut w = rosi_core::Warnings::new();
+        let seg =
+            rosi_segment::segment(&world, &crate::pipeline::segment_options(&project), &mut w);
+        let (up, table) = crate::pipeline::table_frame(&project);
+        let opts = rosi_cover::CoverOptions {
+            up,
+            floor: Some(table),
+            ..Default::default()
+        };
+        let tool = rosi_cover::ToolParams::from_task(&project.tasks[0]);
+        let path = rosi_cover::cover(&world, &seg, &tool, &opts, &mut w);
+        let plans = rosi_motion::plan_robots(
+            &project,
+            &[path],
+            &rosi_motion::NoCollisions,
+            &rosi_motion::MotionOptions::default(),
+        )
+        .unwrap();
+        let trajectories: Vec<_> = plans.iter().map(|p| p.trajectory.clone()).collect();
+        let (c, _) = simulate_stage(&project, &world, &trajectories).unwrap();
+        let figs = c.figures();
+        let film = figs[0].film.as_ref().unwrap();
+        assert!(
+            (film.mean_um / film.target_um - 1.0).abs() < 0.35,
+            "{film:?}"
+        );
+        assert!(film.cv_percent < 24.0, "{film:?}");
+        assert!(film.coverage_percent > 99.5, "{film:?}");
+    }
+
+    #[test]
     fn folder_is_resimulated_from_motion_json() {
         let mut project = Project::default();
         project.tasks[1].enabled = false;
