@@ -451,14 +451,8 @@ mod tests {
         .to_string()
     }
 
-    #[test]
-    fn demonstrator_film_is_near_the_target_with_collisions_off() {
-        // Regression (issue 8): with the TCP at the process speed over the dome (the aim
-        // point 2.2 times slower), overspray extensions spraying the dome from the side band
-        // and the ring from the rim fillet, and 28 short strokes across the 35 mm side band,
-        // the demonstrator got a mean of 114 µm for the 52 µm target at a CV of 34 %. The whole
-        // chain here (segment, cover, motion without collision checks, coating): mean within
-        // 35 % of the target, CV under 24 % (measured: +24 %, 20.8 %), everything covered.
+    /// The planned demonstrator program of T_ROB1 (collisions off), its world part and project.
+    fn demonstrator_plan() -> (Project, TriMesh, Pose, rosi_motion::CellPlan) {
         let mut project = Project::default();
         project.tasks[1].enabled = false;
         let mesh = generate(
@@ -479,14 +473,171 @@ mod tests {
         };
         let tool = rosi_cover::ToolParams::from_task(&project.tasks[0]);
         let path = rosi_cover::cover(&world, &seg, &tool, &opts, &mut w);
-        let plans = rosi_motion::plan_robots(
+        let cell = rosi_motion::plan_cell(
             &project,
             &[path],
             &rosi_motion::NoCollisions,
             &rosi_motion::MotionOptions::default(),
         )
         .unwrap();
-        let trajectories: Vec<_> = plans.iter().map(|p| p.trajectory.clone()).collect();
+        (project, world, wobj, cell)
+    }
+
+    /// The numbers inside the outermost brackets of a RAPID datum, in order.
+    fn numbers(s: &str) -> Vec<f64> {
+        s.split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == 'E' || c == '+'))
+            .filter_map(|t| t.parse().ok())
+            .collect()
+    }
+
+    /// A trajectory read from RAPID text only, as an outside evaluator would: robtargets in
+    /// the work object, `speeddata` TCP speeds, the gun on from the start of a `trOn` move to
+    /// the end of a `trOff` move, straight `MoveL`/`TriggL`, circular `MoveC`/`TriggC`, time =
+    /// length / programmed speed (no acceleration), joint moves as jumps with the gun off.
+    fn trajectory_from_rapid(text: &str, wobj: &Pose) -> Trajectory {
+        use std::collections::BTreeMap;
+        let mut targets: BTreeMap<String, (Point3, Vector3)> = BTreeMap::new();
+        let mut speeds: BTreeMap<String, f64> = BTreeMap::new();
+        for line in text.lines().map(str::trim) {
+            if let Some(rest) = line.strip_prefix("CONST robtarget ") {
+                let (name, datum) = rest.split_once(" := ").unwrap();
+                let v = numbers(datum);
+                let p = pose_from_wxyz(
+                    Point3::new(v[0], v[1], v[2]) * 1e-3,
+                    [v[3], v[4], v[5], v[6]],
+                )
+                .unwrap();
+                let p = wobj * p;
+                targets.insert(
+                    name.to_owned(),
+                    (p.translation.vector.into(), p.rotation * Vector3::z()),
+                );
+            } else if let Some(rest) = line.strip_prefix("CONST speeddata ") {
+                let (name, datum) = rest.split_once(" := ").unwrap();
+                speeds.insert(name.to_owned(), numbers(datum)[0] * 1e-3);
+            }
+        }
+        let mut samples: Vec<TrajectorySample> = Vec::new();
+        let mut on = false;
+        let mut t = 0.0;
+        for line in text.lines().map(str::trim) {
+            let Some((instr, args)) = line.split_once(' ') else {
+                continue;
+            };
+            let args: Vec<&str> = args.trim_end_matches(';').split(", ").collect();
+            let (ends, speed, trig): (Vec<&str>, &str, Option<&str>) = match instr {
+                "MoveL" => (vec![args[0]], args[1], None),
+                "TriggL" => (vec![args[0]], args[1], Some(args[2])),
+                "MoveC" => (vec![args[0], args[1]], args[2], None),
+                "TriggC" => (vec![args[0], args[1]], args[2], Some(args[3])),
+                "MoveJ" => {
+                    if let Some(&(p, d)) = targets.get(args[0]) {
+                        t += 1.0;
+                        samples.push(TrajectorySample {
+                            t,
+                            tcp: p,
+                            dir: d,
+                            tool_on: false,
+                        });
+                    }
+                    continue;
+                }
+                _ => continue,
+            };
+            let v = speeds[speed];
+            if trig.is_some_and(|g| g.starts_with("trOn")) {
+                on = true;
+            }
+            if let Some(last) = samples.last_mut() {
+                last.tool_on = on;
+            }
+            let start = samples.last().copied().unwrap();
+            let (end, end_dir) = targets[*ends.last().unwrap()];
+            let mut pts = vec![(end, end_dir)];
+            if ends.len() == 2 {
+                let (via, _) = targets[ends[0]];
+                if let Some(arc) = arc_points(&start.tcp, &via, &end) {
+                    pts = arc
+                        .iter()
+                        .skip(1)
+                        .map(|&(p, f)| (p, start.dir.lerp(&end_dir, f)))
+                        .collect();
+                }
+            }
+            let mut prev = start.tcp;
+            let n = pts.len();
+            for (k, (p, d)) in pts.into_iter().enumerate() {
+                t += (p - prev).norm() / v;
+                prev = p;
+                samples.push(TrajectorySample {
+                    t,
+                    tcp: p,
+                    dir: d,
+                    tool_on: on && k + 1 < n,
+                });
+            }
+            if trig.is_some_and(|g| g.contains("trOff")) {
+                on = false;
+            }
+            if let Some(last) = samples.last_mut() {
+                last.tool_on = on;
+            }
+        }
+        Trajectory {
+            task: "T_ROB1".into(),
+            samples,
+        }
+    }
+
+    #[test]
+    fn film_from_the_rapid_program_alone_matches_the_planned_film() {
+        // An outside evaluator reads only the RAPID program: robtargets, vProcNNN speeddata,
+        // TriggL/TriggC on and off points, and sees the film of the programmed speeds: near the
+        // target (measured 54.9 µm for 52, CV 18.7 %). Ours from the planned trajectory is
+        // thicker (64.7 µm, CV 20.8 %): the timing charges the whole slow-down at the turn from
+        // a link into a stroke to the stroke's first move, spread over it (2.8 of 4.6 extra
+        // tool-on seconds), and the rest to corners and axis-limited moves.
+        let (project, world, wobj, cell) = demonstrator_plan();
+        let files =
+            rosi_rapid::export(&project, &cell, &wobj, &rosi_rapid::RapidOptions::default())
+                .unwrap();
+        let text: String = files
+            .iter()
+            .filter(|f| f.path.starts_with("T_ROB1/") && f.path.ends_with(".mod"))
+            .map(|f| f.text.clone())
+            .collect();
+        assert!(text.contains("vProc"), "no scaled speeds");
+        let from_rapid = trajectory_from_rapid(&text, &wobj);
+        let planned = cell.robots[0].trajectory.clone();
+        let (a, _) = simulate_stage(&project, &world, &[planned]).unwrap();
+        let (b, _) = simulate_stage(&project, &world, &[from_rapid]).unwrap();
+        let fa = a.figures()[0].film.clone().unwrap();
+        let fb = b.figures()[0].film.clone().unwrap();
+        assert!(
+            (fb.mean_um / fb.target_um - 1.0).abs() < 0.12,
+            "planned {fa:?}\nRAPID {fb:?}"
+        );
+        assert!(
+            fb.mean_um < fa.mean_um && fb.mean_um > 0.75 * fa.mean_um,
+            "planned {fa:?}\nRAPID {fb:?}"
+        );
+        assert!(
+            fb.cv_percent < 21.0 && (fb.cv_percent - fa.cv_percent).abs() < 4.0,
+            "planned {fa:?}\nRAPID {fb:?}"
+        );
+        assert!(fb.coverage_percent > 99.5, "{fb:?}");
+    }
+
+    #[test]
+    fn demonstrator_film_is_near_the_target_with_collisions_off() {
+        // Regression (issue 8): with the TCP at the process speed over the dome (the aim
+        // point 2.2 times slower), overspray extensions spraying the dome from the side band
+        // and the ring from the rim fillet, and 28 short strokes across the 35 mm side band,
+        // the demonstrator got a mean of 114 µm for the 52 µm target at a CV of 34 %. The whole
+        // chain here (segment, cover, motion without collision checks, coating): mean within
+        // 35 % of the target, CV under 24 % (measured: +24 %, 20.8 %), everything covered.
+        let (project, world, _, cell) = demonstrator_plan();
+        let trajectories: Vec<_> = cell.robots.iter().map(|p| p.trajectory.clone()).collect();
         let (c, _) = simulate_stage(&project, &world, &trajectories).unwrap();
         let figs = c.figures();
         let film = figs[0].film.as_ref().unwrap();
