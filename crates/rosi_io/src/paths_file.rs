@@ -5,7 +5,7 @@
 //! refused with a message that says what differs.
 //!
 //! Entry points: [`PathsFile`] (the document), [`WorkpieceKey::new`] (the header of a mesh and
-//! its placement), [`write`]/[`read`] (`impl Write`/`impl Read`), [`save`] (atomic) and
+//! its placement), [`write()`]/[`read()`] (`impl Write`/`impl Read`), [`save`] (atomic) and
 //! [`load`]/[`load_checked`] (path wrappers; `load_checked` compares the header with the current
 //! workpiece).
 //!
