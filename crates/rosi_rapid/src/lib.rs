@@ -3,7 +3,9 @@
 //!
 //! Program layout (see `reference/rapid.md` of the team):
 //! - `<Name>_T_ROBn.mod`: `TASK PERS tooldata` (real TCP, mass > 0), `PERS wobjdata` (the
-//!   workpiece frame in the world, identical in both tasks), speed data, the home joint target,
+//!   workpiece frame in the world, identical in both tasks), speed data (`vProcess`, the task's
+//!   speed; `vProcNNN`, NNN % of it, for strokes over curved surfaces so that the aim point
+//!   moves at the task's speed; `vTransit`, `vJoint`), the home joint target,
 //!   the shared `PERS tasks` list and one `VAR syncident` per sync point, the trigger data, and
 //!   `PROC main()`: `ConfJ \On`, `ConfL \Off`, `TriggIO` set-up, `MoveAbsJ` home,
 //!   `WaitSyncTask` points (every task passes the same points in the same order), calls of the
