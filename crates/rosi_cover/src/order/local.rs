@@ -49,6 +49,8 @@ struct Search<'p, 'a, C> {
     flip_either_side: bool,
     /// Scratch buffer of rotations.
     scratch: Vec<u32>,
+    /// Scratch buffers of [`Self::try_lk`].
+    lk: LkScratch,
     nb: knn::Neighbours,
     /// `nb_cost[nb_off[u] + k]` is the travel cost from endpoint `u` to its `k`-th neighbour.
     nb_cost: Vec<f64>,
@@ -93,6 +95,7 @@ impl<'p, 'a, C: TravelCost> Search<'p, 'a, C> {
             phys_alt: vec![0; n],
             flip_either_side: p.reversible() && (p.ret || p.start.is_none()),
             scratch: Vec::new(),
+            lk: LkScratch::default(),
             nb,
             nb_cost,
             nb_off,
@@ -111,6 +114,18 @@ impl<'p, 'a, C: TravelCost> Search<'p, 'a, C> {
             max_run: opts.max_run.clamp(1, isize::MAX as usize) as isize,
         }
     }
+}
+
+/// A candidate 2-opt flip of an LK chain: `(gain, lo, hi, next u, item of v)`.
+type LkMove = (f64, isize, isize, u32, u32);
+
+/// Reused buffers of the LK chains (no allocation per attempt).
+#[derive(Default)]
+struct LkScratch {
+    firsts: Vec<LkMove>,
+    moves: Vec<LkMove>,
+    flips: Vec<(isize, isize)>,
+    used: Vec<u32>,
 }
 
 /// Runs the heuristic; returns the chosen global alternatives in tour order.
@@ -623,7 +638,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
         used: &[u32],
         u: u32,
         total: f64,
-        out: &mut Vec<(f64, isize, isize, u32, u32)>,
+        out: &mut Vec<LkMove>,
     ) {
         out.clear();
         let p = self.p;
@@ -702,17 +717,30 @@ impl<C: TravelCost> Search<'_, '_, C> {
     /// evaluated on a virtual tour (the array plus the pending flips, O(depth) per look-up);
     /// only the kept prefix touches the array, so rejected chains cost no array work.
     fn try_lk(&mut self, a: u32) -> bool {
+        let mut sc = std::mem::take(&mut self.lk);
+        let improved = self.try_lk_with(a, &mut sc);
+        self.lk = sc;
+        improved
+    }
+
+    fn try_lk_with(&mut self, a: u32, sc: &mut LkScratch) -> bool {
         let i = self.pos_of(a);
-        let mut firsts = Vec::new();
-        let mut moves = Vec::new();
+        let LkScratch {
+            firsts,
+            moves,
+            flips,
+            used,
+        } = sc;
         for start in [self.x(i), self.y(i)] {
-            self.lk_moves(&[], &[a], start, 0.0, &mut firsts);
+            self.lk_moves(&[], &[a], start, 0.0, firsts);
             // Best gain first; ties keep candidate order (deterministic).
             firsts.sort_by(|x, y| y.0.total_cmp(&x.0));
             firsts.truncate(self.lk_breadth);
-            for &(g1, lo1, hi1, t1, b1) in &firsts {
-                let mut flips: Vec<(isize, isize)> = vec![(lo1 + 1, hi1)];
-                let mut used: Vec<u32> = vec![a, b1];
+            for &(g1, lo1, hi1, t1, b1) in firsts.iter() {
+                flips.clear();
+                flips.push((lo1 + 1, hi1));
+                used.clear();
+                used.extend([a, b1]);
                 let mut total = g1;
                 // (gain, flips kept)
                 let mut best = (EPS, 0_usize);
@@ -721,7 +749,7 @@ impl<C: TravelCost> Search<'_, '_, C> {
                 }
                 let mut u = t1;
                 while u != DEPOT && flips.len() < self.lk_depth {
-                    self.lk_moves(&flips, &used, u, total, &mut moves);
+                    self.lk_moves(flips, used, u, total, moves);
                     let Some(&(gain, lo, hi, t4, b)) =
                         moves.iter().reduce(|x, y| if y.0 > x.0 { y } else { x })
                     else {
