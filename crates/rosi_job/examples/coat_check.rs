@@ -4,7 +4,8 @@
 //! coating and prints the film figures, per patch as well (patches of a fresh segmentation of
 //! the world mesh).
 //!
-//! `cargo run -p rosi_job --example coat_check -- OUT_DIR [--collisions]`
+//! `cargo run -p rosi_job --example coat_check -- OUT_DIR [--collisions] [--rapid] [--only PATCH]`
+//! (`--rapid`: simulate the folder's RAPID programs read as text instead).
 #![allow(
     clippy::print_stdout,
     clippy::unwrap_used,
@@ -56,7 +57,27 @@ fn main() {
             p.duration
         );
     }
-    let trajectories: Vec<_> = plans.iter().map(|p| p.trajectory.clone()).collect();
+    let mut trajectories: Vec<_> = plans.iter().map(|p| p.trajectory.clone()).collect();
+    // `--rapid`: the film of the folder's RAPID programs read as text (what an outside
+    // evaluator sees) instead of the trajectories planned here.
+    if args.iter().any(|a| a == "--rapid") {
+        trajectories.clear();
+        for t in project.tasks.iter().filter(|t| t.enabled) {
+            let mut names: Vec<_> = std::fs::read_dir(out.join(&t.task))
+                .expect("task folder")
+                .filter_map(Result::ok)
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|x| x == "mod"))
+                .collect();
+            names.sort();
+            let text: String = names
+                .iter()
+                .map(|p| std::fs::read_to_string(p).expect("module"))
+                .collect();
+            trajectories
+                .push(rosi_job::coating::trajectory_from_rapid(&t.task, &text).expect("RAPID"));
+        }
+    }
     let c = simulate_cell(
         &project,
         &world,

@@ -260,6 +260,157 @@ pub fn trajectory_from_motion(m: &MotionFile) -> Result<Trajectory, JobError> {
     })
 }
 
+/// The numbers of a RAPID datum in order (`FALSE`, `TRUE`, names and strings skipped).
+fn rapid_numbers(s: &str) -> Vec<f64> {
+    s.split(|c: char| !(c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'E' | 'e')))
+        .filter_map(|t| t.parse().ok())
+        .collect()
+}
+
+/// `NAME := DATUM` → the name and the datum's numbers.
+fn rapid_datum(rest: &str) -> Option<(&str, Vec<f64>)> {
+    rest.split_once(" := ").map(|(a, b)| (a, rapid_numbers(b)))
+}
+
+/// The timed world-frame TCP trajectory of a RAPID program read from its text alone, as an
+/// outside coating evaluator would: the work object (`PERS wobjdata`, user frame × object
+/// frame), `CONST robtarget`s in it, `CONST speeddata` TCP speeds, the gun on from the start
+/// of a move with `trOn` to the end of a move with `trOff` (`TriggL`/`TriggC`), straight
+/// `MoveL`/`TriggL`, circular `MoveC`/`TriggC` through the circle point, time = length /
+/// programmed speed (no acceleration); `MoveJ` is a one-second jump with the gun off and
+/// `MoveAbsJ` is skipped. `modules` is the text of every module of the task.
+///
+/// # Errors
+/// [`JobError::Input`] naming the line for a datum that cannot be read or an instruction that
+/// names an undeclared target or speed.
+pub fn trajectory_from_rapid(task: &str, modules: &str) -> Result<Trajectory, JobError> {
+    use std::collections::BTreeMap;
+    let bad = |n: usize, what: &str| JobError::Input(format!("RAPID line {}: {what}", n + 1));
+    let mut wobj = Pose::identity();
+    let mut targets: BTreeMap<&str, Pose> = BTreeMap::new();
+    let mut speeds: BTreeMap<&str, f64> = BTreeMap::new();
+    let pose = |v: &[f64]| {
+        pose_from_wxyz(
+            Point3::new(v[0], v[1], v[2]) * 1e-3,
+            [v[3], v[4], v[5], v[6]],
+        )
+    };
+    for (n, line) in modules.lines().map(str::trim).enumerate() {
+        if let Some((name, v)) = line.strip_prefix("CONST robtarget ").and_then(rapid_datum) {
+            let p = (v.len() >= 7)
+                .then(|| pose(&v))
+                .flatten()
+                .ok_or_else(|| bad(n, "robtarget"))?;
+            targets.insert(name, p);
+        } else if let Some((name, v)) = line.strip_prefix("CONST speeddata ").and_then(rapid_datum)
+        {
+            let v = v
+                .first()
+                .copied()
+                .filter(|v| *v > 0.0)
+                .ok_or_else(|| bad(n, "speeddata"))?;
+            speeds.insert(name, v * 1e-3);
+        } else if let Some((_, v)) = line.strip_prefix("PERS wobjdata ").and_then(rapid_datum) {
+            let (Some(u), Some(o)) = (
+                (v.len() >= 7).then(|| pose(&v[..7])).flatten(),
+                (v.len() >= 14).then(|| pose(&v[7..14])).flatten(),
+            ) else {
+                return Err(bad(n, "wobjdata"));
+            };
+            wobj = u * o;
+        }
+    }
+    let mut samples: Vec<TrajectorySample> = Vec::new();
+    let mut on = false;
+    let mut t = 0.0;
+    for (n, line) in modules.lines().map(str::trim).enumerate() {
+        let Some((instr, args)) = line.split_once(' ') else {
+            continue;
+        };
+        let args: Vec<&str> = args.trim_end_matches(';').split(", ").collect();
+        let (ends, speed, trig) = match (instr, args.len()) {
+            ("MoveL", 4..) => (&args[..1], args[1], None),
+            ("TriggL", 5..) => (&args[..1], args[1], Some(args[2])),
+            ("MoveC", 5..) => (&args[..2], args[2], None),
+            ("TriggC", 6..) => (&args[..2], args[2], Some(args[3])),
+            ("MoveJ", 4..) => {
+                let p = targets
+                    .get(args[0])
+                    .ok_or_else(|| bad(n, "unknown target"))?;
+                t += 1.0;
+                samples.push(TrajectorySample {
+                    t,
+                    tcp: p.translation.vector.into(),
+                    dir: p.rotation * Vector3::z(),
+                    tool_on: false,
+                });
+                continue;
+            }
+            _ => continue,
+        };
+        let v = *speeds
+            .get(speed)
+            .ok_or_else(|| bad(n, "unknown speeddata"))?;
+        let mut world = Vec::new();
+        for e in ends {
+            let p = wobj * targets.get(e).ok_or_else(|| bad(n, "unknown target"))?;
+            world.push((
+                Point3::from(p.translation.vector),
+                p.rotation * Vector3::z(),
+            ));
+        }
+        if trig.is_some_and(|g| g.starts_with("trOn")) {
+            on = true;
+        }
+        let Some(start) = samples.last_mut() else {
+            // The first Cartesian move starts at its own target.
+            let (p, d) = world[world.len() - 1];
+            samples.push(TrajectorySample {
+                t,
+                tcp: p,
+                dir: d,
+                tool_on: false,
+            });
+            continue;
+        };
+        start.tool_on = on;
+        let start = *start;
+        let (end, end_dir) = world[world.len() - 1];
+        let mut pts = vec![(end, end_dir)];
+        if world.len() == 2 {
+            if let Some(arc) = arc_points(&start.tcp, &world[0].0, &end) {
+                pts = arc
+                    .iter()
+                    .skip(1)
+                    .map(|&(p, f)| (p, start.dir.lerp(&end_dir, f)))
+                    .collect();
+            }
+        }
+        let mut prev = start.tcp;
+        let k_last = pts.len() - 1;
+        for (k, (p, d)) in pts.into_iter().enumerate() {
+            t += (p - prev).norm() / v;
+            prev = p;
+            samples.push(TrajectorySample {
+                t,
+                tcp: p,
+                dir: d,
+                tool_on: on && k < k_last,
+            });
+        }
+        if trig.is_some_and(|g| g.contains("trOff")) {
+            on = false;
+        }
+        if let Some(last) = samples.last_mut() {
+            last.tool_on = on;
+        }
+    }
+    Ok(Trajectory {
+        task: task.to_owned(),
+        samples,
+    })
+}
+
 /// Points of the circular arc from `a` through `b` to `c` with their angle fraction (first `a`,
 /// last `c`); `None` when the three points are (nearly) collinear.
 fn arc_points(a: &Point3, b: &Point3, c: &Point3) -> Option<Vec<(Point3, f64)>> {
@@ -483,112 +634,6 @@ mod tests {
         (project, world, wobj, cell)
     }
 
-    /// The numbers inside the outermost brackets of a RAPID datum, in order.
-    fn numbers(s: &str) -> Vec<f64> {
-        s.split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == 'E' || c == '+'))
-            .filter_map(|t| t.parse().ok())
-            .collect()
-    }
-
-    /// A trajectory read from RAPID text only, as an outside evaluator would: robtargets in
-    /// the work object, `speeddata` TCP speeds, the gun on from the start of a `trOn` move to
-    /// the end of a `trOff` move, straight `MoveL`/`TriggL`, circular `MoveC`/`TriggC`, time =
-    /// length / programmed speed (no acceleration), joint moves as jumps with the gun off.
-    fn trajectory_from_rapid(text: &str, wobj: &Pose) -> Trajectory {
-        use std::collections::BTreeMap;
-        let mut targets: BTreeMap<String, (Point3, Vector3)> = BTreeMap::new();
-        let mut speeds: BTreeMap<String, f64> = BTreeMap::new();
-        for line in text.lines().map(str::trim) {
-            if let Some(rest) = line.strip_prefix("CONST robtarget ") {
-                let (name, datum) = rest.split_once(" := ").unwrap();
-                let v = numbers(datum);
-                let p = pose_from_wxyz(
-                    Point3::new(v[0], v[1], v[2]) * 1e-3,
-                    [v[3], v[4], v[5], v[6]],
-                )
-                .unwrap();
-                let p = wobj * p;
-                targets.insert(
-                    name.to_owned(),
-                    (p.translation.vector.into(), p.rotation * Vector3::z()),
-                );
-            } else if let Some(rest) = line.strip_prefix("CONST speeddata ") {
-                let (name, datum) = rest.split_once(" := ").unwrap();
-                speeds.insert(name.to_owned(), numbers(datum)[0] * 1e-3);
-            }
-        }
-        let mut samples: Vec<TrajectorySample> = Vec::new();
-        let mut on = false;
-        let mut t = 0.0;
-        for line in text.lines().map(str::trim) {
-            let Some((instr, args)) = line.split_once(' ') else {
-                continue;
-            };
-            let args: Vec<&str> = args.trim_end_matches(';').split(", ").collect();
-            let (ends, speed, trig): (Vec<&str>, &str, Option<&str>) = match instr {
-                "MoveL" => (vec![args[0]], args[1], None),
-                "TriggL" => (vec![args[0]], args[1], Some(args[2])),
-                "MoveC" => (vec![args[0], args[1]], args[2], None),
-                "TriggC" => (vec![args[0], args[1]], args[2], Some(args[3])),
-                "MoveJ" => {
-                    if let Some(&(p, d)) = targets.get(args[0]) {
-                        t += 1.0;
-                        samples.push(TrajectorySample {
-                            t,
-                            tcp: p,
-                            dir: d,
-                            tool_on: false,
-                        });
-                    }
-                    continue;
-                }
-                _ => continue,
-            };
-            let v = speeds[speed];
-            if trig.is_some_and(|g| g.starts_with("trOn")) {
-                on = true;
-            }
-            if let Some(last) = samples.last_mut() {
-                last.tool_on = on;
-            }
-            let start = samples.last().copied().unwrap();
-            let (end, end_dir) = targets[*ends.last().unwrap()];
-            let mut pts = vec![(end, end_dir)];
-            if ends.len() == 2 {
-                let (via, _) = targets[ends[0]];
-                if let Some(arc) = arc_points(&start.tcp, &via, &end) {
-                    pts = arc
-                        .iter()
-                        .skip(1)
-                        .map(|&(p, f)| (p, start.dir.lerp(&end_dir, f)))
-                        .collect();
-                }
-            }
-            let mut prev = start.tcp;
-            let n = pts.len();
-            for (k, (p, d)) in pts.into_iter().enumerate() {
-                t += (p - prev).norm() / v;
-                prev = p;
-                samples.push(TrajectorySample {
-                    t,
-                    tcp: p,
-                    dir: d,
-                    tool_on: on && k + 1 < n,
-                });
-            }
-            if trig.is_some_and(|g| g.contains("trOff")) {
-                on = false;
-            }
-            if let Some(last) = samples.last_mut() {
-                last.tool_on = on;
-            }
-        }
-        Trajectory {
-            task: "T_ROB1".into(),
-            samples,
-        }
-    }
-
     #[test]
     fn film_from_the_rapid_program_alone_matches_the_planned_film() {
         // An outside evaluator reads only the RAPID program: robtargets, vProcNNN speeddata,
@@ -607,7 +652,7 @@ mod tests {
             .map(|f| f.text.clone())
             .collect();
         assert!(text.contains("vProc"), "no scaled speeds");
-        let from_rapid = trajectory_from_rapid(&text, &wobj);
+        let from_rapid = trajectory_from_rapid("T_ROB1", &text).unwrap();
         let planned = cell.robots[0].trajectory.clone();
         let (a, _) = simulate_stage(&project, &world, &[planned]).unwrap();
         let (b, _) = simulate_stage(&project, &world, &[from_rapid]).unwrap();
