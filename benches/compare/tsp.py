@@ -15,7 +15,9 @@ that leaves a pair edge out pays at least one extra M. The script checks that ev
 two nodes are adjacent in LKH's tour. (LKH's native FIXED_EDGES_SECTION would avoid the dense
 matrix, but the LKH inside elkai 2.0.1 crashes reading it from its stdin problem.) Above
 --lkh-popmusic-above segments LKH uses POPMUSIC candidate sets, because its default ascent over a
-dense matrix costs O(n^2) per iteration. LKH's time includes parsing the matrix text.
+dense matrix costs O(n^2) per iteration. LKH's time includes parsing the matrix text. On the 2-core team machine (loaded) LKH took
+160 s at 1000 and 950 s at 2000 segments; at 5000 the dense (10001)^2 matrix puts it out of reach
+of this set-up (hours), so 5000 is measured for ours only unless --lkh-cache holds a result.
 
 Usage: python tsp.py ORDER_INSTANCE_BIN [--sizes 10,50,...] [--seeds 1] [--runs 3]
                      [--lkh-runs 1] [--lkh-max-trials N] [--lkh-popmusic-above 1000]
