@@ -517,8 +517,7 @@ pub fn plan(
         .as_ref()
         .map(|c| crate::coating::html_section(&world, c))
         .unwrap_or_default();
-    let paths_html =
-        crate::figures::paths_section(&world, &segmentation.patch_of_face, &paths);
+    let paths_html = crate::figures::paths_section(&world, &segmentation.patch_of_face, &paths);
     let mut files = write_outputs(
         out_dir,
         project,
@@ -555,12 +554,8 @@ fn load_paths(
 ) -> Result<(Vec<rosi_core::path::TaskPath>, StageStatus), JobError> {
     let doc =
         rosi_io::paths_file::load_checked(file, key).map_err(|e| JobError::Input(e.to_string()))?;
-    let want: Vec<&str> = project
-        .tasks
-        .iter()
-        .filter(|t| t.enabled)
-        .map(|t| t.task.as_str())
-        .collect();
+    let tasks: Vec<_> = project.tasks.iter().filter(|t| t.enabled).collect();
+    let want: Vec<&str> = tasks.iter().map(|t| t.task.as_str()).collect();
     let have: Vec<&str> = doc.paths.iter().map(|p| p.task.as_str()).collect();
     if want != have {
         return Err(JobError::Input(format!(
@@ -569,6 +564,22 @@ fn load_paths(
             have.join(", "),
             want.join(", ")
         )));
+    }
+    // The geometry of a path depends on the stand-off and the tool radius.
+    for (t, p) in tasks.iter().zip(&doc.paths) {
+        let same = |a: f64, b: f64| (a - b).abs() <= 1e-9;
+        if !same(t.standoff, p.standoff) || !same(t.tool_radius, p.tool_radius) {
+            return Err(JobError::Input(format!(
+                "{}: {} was planned with a stand-off of {:.1} mm and a tool radius of {:.1} mm; \
+                 the project has {:.1} mm and {:.1} mm",
+                file.display(),
+                p.task,
+                p.standoff * 1e3,
+                p.tool_radius * 1e3,
+                t.standoff * 1e3,
+                t.tool_radius * 1e3
+            )));
+        }
     }
     let reason = format!(
         "the paths were loaded from {} (same workpiece mesh and placement)",

@@ -119,6 +119,30 @@ fn plan_from_saved_paths_checks_workpiece_and_placement() {
         r.stderr
     );
 
+    // Another stand-off for the sprayer.
+    let closer = text.replacen("standoff_mm = 150.0", "standoff_mm = 120.0", 1);
+    assert_ne!(closer, text);
+    std::fs::write(t.join("closer.toml"), closer).unwrap();
+    let r = t
+        .run(&[
+            "plan",
+            "--project",
+            "closer.toml",
+            "--workpiece",
+            "cube.stl",
+            "--paths",
+            "p/paths.json",
+            "--out",
+            "o6",
+        ])
+        .expect_code(2);
+    assert!(
+        r.stderr
+            .contains("T_ROB1 was planned with a stand-off of 150.0 mm"),
+        "{}",
+        r.stderr
+    );
+
     // A corrupt file: file, line and column.
     std::fs::write(
         t.join("bad.json"),
