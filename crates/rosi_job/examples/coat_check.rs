@@ -78,6 +78,19 @@ fn main() {
                 .push(rosi_job::coating::trajectory_from_rapid(&t.task, &text).expect("RAPID"));
         }
     }
+    for t in &trajectories {
+        let on: f64 = t
+            .samples
+            .windows(2)
+            .filter(|w| w[0].tool_on)
+            .map(|w| w[1].t - w[0].t)
+            .sum();
+        println!(
+            "{}: tool on {on:.2} s over {} samples",
+            t.task,
+            t.samples.len()
+        );
+    }
     let c = simulate_cell(
         &project,
         &world,

@@ -334,9 +334,10 @@ pub fn trajectory_from_rapid(task: &str, modules: &str) -> Result<Trajectory, Jo
             ("MoveC", 5..) => (&args[..2], args[2], None),
             ("TriggC", 6..) => (&args[..2], args[2], Some(args[3])),
             ("MoveJ", 4..) => {
-                let p = targets
-                    .get(args[0])
-                    .ok_or_else(|| bad(n, "unknown target"))?;
+                let p = wobj
+                    * targets
+                        .get(args[0])
+                        .ok_or_else(|| bad(n, "unknown target"))?;
                 t += 1.0;
                 samples.push(TrajectorySample {
                     t,
