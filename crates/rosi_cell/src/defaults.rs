@@ -1,13 +1,16 @@
 //! The built-in default cell, after the original's real cell (seed report §8.2): an IRB 4400/60
 //! with a spray gun (task T_ROB1, sprays first) and an IRB 2400/16 with a hot-air gun (T_ROB2,
-//! dries afterwards), on either side of a table that holds the demonstrator, the second base
-//! turned 45° against the first.
+//! dries afterwards) around a table that holds the demonstrator (table top at 800 mm).
 //!
-//! The original's bases stood about 2.77 m apart; with the part between them neither robot can
-//! then reach the far side of a Ø 400 mm part at stand-off (their real test painted one eighth of
-//! it). Here the bases are 2.30 m apart (4400 at 1.40 m, 2400 at 0.90 m from the table centre,
-//! table top at 800 mm), which lets both robots reach the whole top and sides of the
-//! demonstrator with their tools at stand-off — checked by `rosi_cell::reach` in the tests.
+//! The original's bases stood about 2.77 m apart on opposite sides; then neither robot can reach
+//! the far side of a Ø 400 mm part at stand-off (their real test painted one eighth of it), and
+//! with the bases closer each robot's arm, reaching round the far side, runs into the other
+//! robot waiting at home. Here the 4400 stands 1.25 m from the table centre and the 2400 1.05 m
+//! from it at right angles to the first, each base turned so that its home pose
+//! (`[0,0,0,0,30,0]`°) points away from the table and from the other robot: the waiting robot
+//! is out of the way, and each robot reaches the whole top and sides of the demonstrator, the
+//! cube, the hood and the torus with its tool at stand-off (axis 1 about +90° for the 4400,
+//! −90° for the 2400) — checked by `rosi_cell::reach` and the motion tests.
 
 use rosi_core::math::{Point3, Pose, Translation3, UnitQuaternion};
 use rosi_robot::RobotModelId;
@@ -31,7 +34,9 @@ fn tilted_tcp(tip: Point3, tilt: f64) -> Pose {
 /// An automatic spray gun (about a Walther Pilot WA 600) on a right-angle bracket: the nozzle
 /// 120 mm out from the flange and 120 mm to its side, spraying along the flange x axis, at right
 /// angles to the flange normal — the usual mounting of paint guns, and the one that lets the
-/// default cell reach the near and far sides of the part.
+/// default cell reach the near and far sides of the part. Collision solids: the bracket along
+/// the flange normal and the gun body along the spray axis from the bracket to 20 mm behind the
+/// nozzle.
 #[must_use]
 pub fn default_spray_gun() -> Tool {
     let tilt = std::f64::consts::FRAC_PI_2;
@@ -46,11 +51,11 @@ pub fn default_spray_gun() -> Tool {
             Solid::Cylinder {
                 from: Point3::origin(),
                 to: Point3::new(0.0, 0.0, 0.12),
-                radius: 0.045,
+                radius: 0.04,
             },
             Solid::Cylinder {
-                from: Point3::new(0.0, 0.0, 0.12),
-                to: Point3::new(0.085, 0.0, 0.205),
+                from: Point3::new(0.035, 0.0, 0.12),
+                to: Point3::new(0.10, 0.0, 0.12),
                 radius: 0.03,
             },
         ],
@@ -58,7 +63,9 @@ pub fn default_spray_gun() -> Tool {
 }
 
 /// A hot-air gun (about a Steinel HL 1502 S) on a right-angle bracket: the nozzle 120 mm out
-/// from the flange and 160 mm to its side, blowing along the flange x axis.
+/// from the flange and 160 mm to its side, blowing along the flange x axis. Collision solids:
+/// the bracket along the flange normal and the gun body along the air axis from the bracket to
+/// 20 mm behind the nozzle.
 #[must_use]
 pub fn default_dryer() -> Tool {
     let tilt = std::f64::consts::FRAC_PI_2;
@@ -72,12 +79,12 @@ pub fn default_dryer() -> Tool {
         geometry: vec![
             Solid::Cylinder {
                 from: Point3::origin(),
-                to: Point3::new(0.0, 0.0, 0.08),
+                to: Point3::new(0.0, 0.0, 0.12),
                 radius: 0.045,
             },
             Solid::Cylinder {
-                from: Point3::new(0.0, 0.0, 0.08),
-                to: Point3::new(0.14, 0.0, 0.22),
+                from: Point3::new(0.04, 0.0, 0.12),
+                to: Point3::new(0.14, 0.0, 0.12),
                 radius: 0.035,
             },
         ],
@@ -97,14 +104,16 @@ impl Default for Project {
                 RobotSetup {
                     task: "T_ROB1".into(),
                     model: RobotModelId::IRB4400_60,
-                    base: pose_xyz_yaw(-1.40, 0.0, 0.0, 0.0),
+                    // Facing −y: home points away from the table, work at axis 1 ≈ +90°.
+                    base: pose_xyz_yaw(-1.25, 0.0, 0.0, deg(-90.0)),
                     tool: default_spray_gun(),
                 },
                 RobotSetup {
                     task: "T_ROB2".into(),
                     model: RobotModelId::IRB2400_16,
-                    // Across the table, its base turned 45° away from facing the first robot.
-                    base: pose_xyz_yaw(0.90, 0.0, 0.0, deg(-135.0)),
+                    // Beside the table at right angles to the first robot, facing +x: home
+                    // points away from the table, work at axis 1 ≈ −90°.
+                    base: pose_xyz_yaw(0.0, 1.05, 0.0, 0.0),
                     tool: default_dryer(),
                 },
             ],

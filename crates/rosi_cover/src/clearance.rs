@@ -13,7 +13,7 @@
 //! too narrow for the stand-off, the underside next to the table) and counted; runs inside a
 //! stroke are left as they are for motion planning to report.
 
-use rosi_core::math::{Point3, UnitQuaternion, UnitVector3, Vector3};
+use rosi_core::math::{UnitQuaternion, UnitVector3, Vector3};
 use rosi_core::mesh::TriMesh;
 use rosi_core::path::PathPoint;
 
@@ -32,6 +32,10 @@ pub struct ClearanceOptions {
     pub max_tilt: f64,
     /// Tilt search step (rad); also the ramp per point into and out of a tilted run. Default 2.5°.
     pub step: f64,
+    /// Length of the gun body behind the nozzle that must keep the clearance too, as a
+    /// fraction of the stand-off (the body is taken as the segment from the TCP backwards
+    /// along the spray axis). Default 1.0.
+    pub body_fraction: f64,
 }
 
 impl Default for ClearanceOptions {
@@ -40,6 +44,7 @@ impl Default for ClearanceOptions {
             min_fraction: 0.6,
             max_tilt: 60f64.to_radians(),
             step: 2.5f64.to_radians(),
+            body_fraction: 1.0,
         }
     }
 }
@@ -87,10 +92,38 @@ fn tilted(p: &PathPoint, standoff: f64, towards: &Vector3, angle: f64) -> Option
     })
 }
 
-/// The distance from `tcp` to the part or the floor (height along z), at most `limit`.
-fn clearance(prox: &MeshProximity<'_>, floor: Option<f64>, tcp: &Point3, limit: f64) -> f64 {
-    let d = prox.distance(tcp, limit);
-    floor.map_or(d, |z| d.min((tcp.z - z).max(0.0)))
+/// What a clearance is measured against: the part, the floor, the gun body's length.
+struct Probe<'a> {
+    prox: MeshProximity<'a>,
+    floor: Option<f64>,
+    body: f64,
+    need: f64,
+}
+
+impl Probe<'_> {
+    /// The distance from the nozzle at `p.tcp` and the gun body behind it to the part or the
+    /// floor (height along z), at most `need`.
+    fn clearance(&self, p: &PathPoint) -> f64 {
+        let n = (self.body / (0.5 * self.need)).ceil().clamp(0.0, 64.0) as usize;
+        let mut best = self.need;
+        for k in 0..=n {
+            let t = if n == 0 {
+                0.0
+            } else {
+                self.body * k as f64 / n as f64
+            };
+            let q = p.tcp - p.dir * t;
+            best = best.min(self.prox.distance(&q, best));
+            if let Some(z) = self.floor {
+                best = best.min((q.z - z).max(0.0));
+            }
+        }
+        best
+    }
+
+    fn is_clear(&self, p: &PathPoint) -> bool {
+        self.clearance(p) >= self.need
+    }
 }
 
 /// Tilt the spray direction of stroke points that come closer to `mesh` than the clearance
@@ -109,15 +142,17 @@ pub fn keep_clearance(
     if !(need > 0.0 && opts.max_tilt > 0.0 && opts.step > 0.0) || mesh.face_count() == 0 {
         return figures;
     }
-    let prox = MeshProximity::new(mesh, need);
+    let probe = Probe {
+        prox: MeshProximity::new(mesh, need),
+        floor,
+        body: opts.body_fraction.max(0.0) * standoff,
+        need,
+    };
     let dirs = candidates();
     let steps = (opts.max_tilt / opts.step).round().max(1.0) as usize;
     for raster in rasters.iter_mut() {
         for stroke in &mut raster.strokes {
-            let close: Vec<bool> = stroke
-                .iter()
-                .map(|p| clearance(&prox, floor, &p.tcp, need) < need)
-                .collect();
+            let close: Vec<bool> = stroke.iter().map(|p| !probe.is_clear(p)).collect();
             let mut i = 0;
             let mut drop_run: Vec<std::ops::Range<usize>> = Vec::new();
             while i < stroke.len() {
@@ -138,7 +173,7 @@ pub fn keep_clearance(
                     for p in &stroke[run.clone()] {
                         let k = (1..=steps).find(|&k| {
                             tilted(p, standoff, d, opts.step * k as f64)
-                                .is_some_and(|q| clearance(&prox, floor, &q.tcp, need) >= need)
+                                .is_some_and(|q| probe.is_clear(&q))
                         });
                         match k {
                             Some(k) => ks.push(k),
@@ -207,6 +242,7 @@ pub fn keep_clearance(
 mod tests {
     #![allow(clippy::unwrap_used, reason = "tests")]
     use super::*;
+    use rosi_core::math::Point3;
     use rosi_core::PatchId;
 
     /// A floor (z = 0, 1 m square) and a wall (x = 0, 0.3 m high) meeting in a concave corner.
@@ -364,5 +400,57 @@ mod tests {
         );
         assert_eq!((f.still_close, f.dropped), (4, 0));
         assert_eq!(rasters[0].strokes[0].len(), n);
+    }
+
+    #[test]
+    fn the_gun_body_counts_in_a_pipe() {
+        // A vertical pipe of radius 100 mm: a stroke point on its wall at a 100 mm stand-off
+        // puts the nozzle on the axis (100 mm from every wall), but the gun body behind it
+        // reaches the opposite wall.
+        let n = 24;
+        let mut v = Vec::new();
+        for i in 0..n {
+            let a = std::f64::consts::TAU * f64::from(i) / f64::from(n);
+            v.push(Point3::new(0.1 * a.cos(), 0.1 * a.sin(), -0.4));
+            v.push(Point3::new(0.1 * a.cos(), 0.1 * a.sin(), 0.0));
+        }
+        let mut f = Vec::new();
+        for i in 0..n {
+            let (a, b) = (2 * i, 2 * ((i + 1) % n));
+            f.push([a, a + 1, b + 1]);
+            f.push([a, b + 1, b]);
+        }
+        let mesh = TriMesh::from_arrays(v, f).unwrap();
+        let s = Point3::new(0.1, 0.0, -0.2);
+        let p = PathPoint {
+            tcp: Point3::new(0.0, 0.0, -0.2),
+            dir: Vector3::x(),
+            surface: s,
+            on_part: true,
+        };
+        let raster = || {
+            vec![PatchRaster {
+                patch: PatchId(0),
+                strokes: vec![vec![p]],
+            }]
+        };
+        let no_body = ClearanceOptions {
+            body_fraction: 0.0,
+            ..ClearanceOptions::default()
+        };
+        let mut r = raster();
+        let f0 = keep_clearance(&mesh, &mut r, 0.1, None, &no_body);
+        assert_eq!(f0, ClearanceFigures::default(), "the nozzle alone has room");
+        let mut r = raster();
+        let f1 = keep_clearance(&mesh, &mut r, 0.1, None, &ClearanceOptions::default());
+        assert_eq!(f1.tilted + f1.dropped, 1, "{f1:?}");
+        // Whatever it chose, the nozzle and the whole body now keep 60 mm from the pipe.
+        let prox = MeshProximity::new(&mesh, 1.0);
+        for q in r.iter().flat_map(|r| r.strokes.iter().flatten()) {
+            for k in 0..=20 {
+                let b = q.tcp - q.dir * (0.1 * f64::from(k) / 20.0);
+                assert!(prox.distance(&b, 1.0) >= 0.06 - 1e-3, "{q:?} body {b:?}");
+            }
+        }
     }
 }

@@ -27,6 +27,16 @@ impl CollisionCheck for Scene {
         }
     }
 
+    fn motion_collision(&self, robot: usize, samples: &[Joints]) -> Option<String> {
+        let r = index(robot).filter(|r| r.get() < self.robot_count())?;
+        match self.check_path(r, samples).fault? {
+            MotionFault::Collision { s, collision, .. } => {
+                Some(format!("{collision} at {:.0} % of the move", 100.0 * s))
+            }
+            other => Some(format!("{other:?}")),
+        }
+    }
+
     /// The samples joined by joint interpolation, checked by the scene's own conservative
     /// sampling (no body point moves more than its step between checks).
     fn motion_free(&self, robot: usize, samples: &[Joints]) -> bool {

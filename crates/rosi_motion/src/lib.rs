@@ -84,6 +84,12 @@ pub trait CollisionCheck: Sync {
     fn collision_of(&self, _robot: usize, _joints: &Joints) -> Option<String> {
         None
     }
+
+    /// What the first colliding pose of a sampled motion runs into, in words; `None` when free
+    /// or not known.
+    fn motion_collision(&self, _robot: usize, _samples: &[Joints]) -> Option<String> {
+        None
+    }
 }
 
 /// A [`CollisionCheck`] that finds no collisions (kinematics only).
@@ -377,5 +383,15 @@ pub enum MotionError {
         task: String,
         /// Segment index.
         segment: usize,
+    },
+    /// The home pose (`[0,0,0,0,30,0]`°) is not free in this cell, so no program can start.
+    #[error(
+        "task {task}: the robot's home pose is not free: {reason}; move the robot base or the part"
+    )]
+    Home {
+        /// The task.
+        task: String,
+        /// What the home pose collides with.
+        reason: String,
     },
 }

@@ -229,6 +229,92 @@ fn build_specs(
     specs
 }
 
+/// The specs again with a detour over the part for every tool-off joint move of `sol` that
+/// collides: up in the world to the clear height (the retract distance above the highest TCP
+/// and surface point of the path) from where it starts, a joint move across, down to its
+/// target. `None` when no joint move collides.
+fn detour_specs(
+    specs: &[Spec],
+    sol: &search::Solution,
+    path: &TaskPath,
+    opts: &MotionOptions,
+) -> Option<Vec<Spec>> {
+    let top = path
+        .segments
+        .iter()
+        .flat_map(|s| &s.points)
+        .map(|p| p.surface.z.max(p.tcp.z))
+        .fold(f64::NEG_INFINITY, f64::max);
+    if !top.is_finite() {
+        return None;
+    }
+    let clear_z = top + opts.retract;
+    let up = |f: &Pose| {
+        let mut g = *f;
+        g.translation.vector.z = g.translation.vector.z.max(clear_z);
+        g
+    };
+    let transit = |frame: Pose, edge: EdgeKind, segment: Option<usize>| Spec {
+        rung: Rung {
+            frame,
+            fixed: None,
+            edge,
+            joint_fallback: edge == EdgeKind::Linear,
+        },
+        purpose: MovePurpose::Transition,
+        tool_on: false,
+        segment,
+        speed: if edge == EdgeKind::Joint {
+            SpeedRef::Joint
+        } else {
+            SpeedRef::Transit
+        },
+    };
+    let mut out = Vec::with_capacity(specs.len() + 16);
+    let mut prev: Option<usize> = None;
+    let mut changed = false;
+    for (r, spec) in specs.iter().enumerate() {
+        let bad = !spec.tool_on
+            && sol.edges[r]
+                .as_ref()
+                .is_some_and(|e| e.collision && (spec.rung.edge == EdgeKind::Joint || e.as_joint));
+        if let (true, Some(p), Some(start)) = (bad, prev, prev.and_then(|p| sol.chosen[p])) {
+            let lift = |f: &Pose| up(f).translation.vector.z - f.translation.vector.z > 1e-3;
+            if specs[p].rung.fixed.is_none() && lift(&start.pose) {
+                out.push(transit(up(&start.pose), EdgeKind::Linear, spec.segment));
+            }
+            if spec.rung.fixed.is_none() && lift(&spec.rung.frame) {
+                out.push(transit(up(&spec.rung.frame), EdgeKind::Joint, spec.segment));
+                let mut down = *spec;
+                down.rung.edge = EdgeKind::Linear;
+                down.rung.joint_fallback = true;
+                down.speed = SpeedRef::Transit;
+                out.push(down);
+            } else {
+                out.push(*spec);
+            }
+            changed = true;
+        } else {
+            out.push(*spec);
+        }
+        if sol.chosen[r].is_some() {
+            prev = Some(r);
+        }
+    }
+    changed.then_some(out)
+}
+
+/// Moves of a solution that are unreachable, collide or jump.
+fn faults(sol: &search::Solution) -> usize {
+    let bad_edges = sol
+        .edges
+        .iter()
+        .flatten()
+        .filter(|e| e.collision || e.jump)
+        .count();
+    bad_edges + sol.chosen.iter().filter(|c| c.is_none()).count()
+}
+
 /// Plan the program of robot `robot` (index into `project.robots`) for `path`.
 ///
 /// # Errors
@@ -283,6 +369,25 @@ pub fn plan_robot(
     let specs = build_specs(path, model.home(), &setup.base, &reduce_opts, opts);
     let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
     let sol = search::solve(&ctx, &rungs, coll, opts);
+    // Joint moves that collide go over the part instead (kept when that is better).
+    let (specs, sol) = match detour_specs(&specs, &sol, path, opts) {
+        Some(detoured) => {
+            let rungs: Vec<Rung> = detoured.iter().map(|s| s.rung).collect();
+            let sol2 = search::solve(&ctx, &rungs, coll, opts);
+            if faults(&sol2) < faults(&sol) {
+                (detoured, sol2)
+            } else {
+                (specs, sol)
+            }
+        }
+        None => (specs, sol),
+    };
+    if let Some(reason) = sol.reasons.first().cloned().flatten() {
+        return Err(MotionError::Home {
+            task: setup.task.clone(),
+            reason,
+        });
+    }
 
     let process_speed = if path.speed > 0.0 {
         path.speed
@@ -339,6 +444,7 @@ pub fn plan_robot(
         let mut joints = Vec::new();
         let mut jump = false;
         let mut collision = false;
+        let mut what: Option<String> = None;
         let mut as_joint = false;
         for i in r..=last {
             if let Some(e) = &sol.edges[i] {
@@ -348,6 +454,9 @@ pub fn plan_robot(
                 joints.extend_from_slice(&e.samples[skip..]);
                 jump |= e.jump;
                 collision |= e.collision;
+                if what.is_none() {
+                    what.clone_from(&e.what);
+                }
             }
         }
         for (spec_i, reason) in specs[r..=last].iter().zip(&sol.reasons[r..=last]) {
@@ -381,7 +490,9 @@ pub fn plan_robot(
             reachable: sol.chosen[last].is_some(),
             collision_free: !collision,
             jump,
-            reason: sol.reasons[last].clone(),
+            reason: sol.reasons[last]
+                .clone()
+                .or_else(|| what.map(|w| format!("the motion collides: {w}"))),
             segment: specs[last].segment,
             t_end: 0.0,
             duration: 0.0,

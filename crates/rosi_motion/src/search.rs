@@ -97,6 +97,8 @@ pub struct EdgeCheck {
     pub jump: bool,
     /// Some sample collides.
     pub collision: bool,
+    /// What the first colliding sample hits, where the collision check can say.
+    pub what: Option<String>,
     /// A linear edge that had to become a joint move ([`Rung::joint_fallback`]).
     pub as_joint: bool,
 }
@@ -156,7 +158,12 @@ fn build_nodes(
                 return if ok {
                     (vec![node], None)
                 } else {
-                    (Vec::new(), Some("the fixed pose collides".to_owned()))
+                    let what = coll.collision_of(ctx.index, &j);
+                    let reason = what.map_or_else(
+                        || "the fixed pose collides".to_owned(),
+                        |w| format!("the fixed pose collides: {w}"),
+                    );
+                    (Vec::new(), Some(reason))
                 };
             }
             let mut nodes = Vec::new();
@@ -451,11 +458,17 @@ fn check_edge(
         }
     }
     let collision = !coll.motion_free(ctx.index, &samples);
+    let what = if collision {
+        coll.motion_collision(ctx.index, &samples)
+    } else {
+        None
+    };
     EdgeCheck {
         samples,
         poses,
         jump,
         collision,
+        what,
         as_joint: false,
     }
 }

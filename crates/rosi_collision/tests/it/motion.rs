@@ -41,7 +41,8 @@ fn body_points(project: &rosi_cell::Project, r: usize, j: &Joints) -> Vec<Point3
 fn move_down_through_the_table_collides() {
     let (_p, scene) = default_scene();
     let home = scene.robot_model(R1).home();
-    let down = Joints::from_degrees([0.0, 60.0, 40.0, 0.0, 30.0, 0.0]);
+    // Axis 1 at +90°: the default 4400 faces −y, the table lies to its +x.
+    let down = Joints::from_degrees([90.0, 60.0, 40.0, 0.0, 30.0, 0.0]);
     let m = scene.check_motion(R1, &home, &down);
     let Some(MotionFault::Collision { s, collision, .. }) = m.fault else {
         panic!("{m:?}")
@@ -67,7 +68,8 @@ fn move_down_through_the_table_collides() {
 fn path_and_closure_agree() {
     let (_p, scene) = default_scene();
     let home = scene.robot_model(R1).home();
-    let down = Joints::from_degrees([0.0, 60.0, 40.0, 0.0, 30.0, 0.0]);
+    // Axis 1 at +90°: the default 4400 faces −y, the table lies to its +x.
+    let down = Joints::from_degrees([90.0, 60.0, 40.0, 0.0, 30.0, 0.0]);
     let path: Vec<Joints> = (0..=10)
         .map(|k| lerp(&home, &down, f64::from(k) / 10.0))
         .collect();

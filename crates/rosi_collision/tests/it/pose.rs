@@ -245,8 +245,9 @@ fn robots_meet_each_other() {
     let (_p, scene) = default_scene();
     // Both arms stretched towards each other over the table.
     let r2 = RobotIndex(1);
-    let sprayer = Joints::from_degrees([0.0, 80.0, 10.0, 0.0, 0.0, 0.0]);
-    let dryer = Joints::from_degrees([-45.0, 80.0, 10.0, 0.0, 0.0, 0.0]);
+    // (The default bases face away from the table: axis 1 at ±90° turns them towards it.)
+    let sprayer = Joints::from_degrees([90.0, 50.0, -30.0, 0.0, 0.0, 0.0]);
+    let dryer = Joints::from_degrees([-90.0, 50.0, -30.0, 0.0, 0.0, 0.0]);
     let c = scene
         .check_pose_with(R1, &sprayer, &dryer)
         .collision
@@ -255,9 +256,12 @@ fn robots_meet_each_other() {
         matches!(c.obstacle, Obstacle::OtherRobot { robot, .. } if robot == r2),
         "{c}"
     );
-    // With the dryer waiting at home the sprayer meets the part instead.
-    let c = scene.check_pose(R1, &sprayer).collision.unwrap();
-    assert!(!matches!(c.obstacle, Obstacle::OtherRobot { .. }), "{c}");
+    // With the dryer waiting at home (turned away from the table) the sprayer does not meet it.
+    let c = scene.check_pose(R1, &sprayer).collision;
+    assert!(
+        !c.is_some_and(|c| matches!(c.obstacle, Obstacle::OtherRobot { .. })),
+        "{c:?}"
+    );
 }
 
 #[test]

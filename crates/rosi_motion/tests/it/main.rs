@@ -155,7 +155,8 @@ fn the_collision_scene_is_a_collision_check() {
         !scene.pose_free(7, &home),
         "unknown robot index counts as colliding"
     );
-    let down = Joints::from_degrees([0.0, 60.0, 40.0, 0.0, 30.0, 0.0]);
+    // Down onto the table (the default 4400 faces −y; the table lies at axis 1 = +90°).
+    let down = Joints::from_degrees([90.0, 60.0, 40.0, 0.0, 30.0, 0.0]);
     assert!(!scene.motion_free(0, &[home, down]));
 }
 

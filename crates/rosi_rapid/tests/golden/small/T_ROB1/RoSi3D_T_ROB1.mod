@@ -1,7 +1,7 @@
 MODULE RoSi3D_T_ROB1
   ! RoSi3D spray program of T_ROB1 (IRB4400_60), generated.
-  ! Robot base in the world frame: [[-1400,0,0],[1,0,0,0]]
-  ! Planned duration 6.3 s after waiting 0 s.
+  ! Robot base in the world frame: [[-1250,0,0],[0.707106781,0,0,-0.707106781]]
+  ! Planned duration 8.2 s after waiting 0 s.
   TASK PERS tooldata tSprayGun := [TRUE,[[120,0,120],[0.707106781,0,0.707106781,0]],[1.5,[40,0,100],[1,0,0,0],0,0,0]];
   PERS wobjdata wWorkpiece := [FALSE,TRUE,"",[[0,0,800],[1,0,0,0]],[[0,0,0],[1,0,0,0]]];
   CONST speeddata vProcess := [200,500,5000,1000];

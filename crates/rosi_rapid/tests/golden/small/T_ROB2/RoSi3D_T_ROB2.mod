@@ -1,7 +1,7 @@
 MODULE RoSi3D_T_ROB2
   ! RoSi3D dry program of T_ROB2 (IRB2400_16), generated.
-  ! Robot base in the world frame: [[900,0,0],[0.382683432,0,0,-0.923879533]]
-  ! Planned duration 6.9 s after waiting 6.3 s.
+  ! Robot base in the world frame: [[0,1050,0],[1,0,0,0]]
+  ! Planned duration 7.7 s after waiting 8.2 s.
   TASK PERS tooldata tHotAirGun := [TRUE,[[160,0,120],[0.707106781,0,0.707106781,0]],[1,[40,0,110],[1,0,0,0],0,0,0]];
   PERS wobjdata wWorkpiece := [FALSE,TRUE,"",[[0,0,800],[1,0,0,0]],[[0,0,0],[1,0,0,0]]];
   CONST speeddata vProcess := [100,500,5000,1000];
