@@ -101,28 +101,24 @@ struct Probe<'a> {
 }
 
 impl Probe<'_> {
-    /// The distance from the nozzle at `p.tcp` and the gun body behind it to the part or the
-    /// floor (height along z), at most `need`.
-    fn clearance(&self, p: &PathPoint) -> f64 {
+    /// Whether the nozzle at `p.tcp` and the gun body behind it keep `need` from the part and
+    /// the floor (height along z); stops at the first sample that is too close, floor first.
+    fn is_clear(&self, p: &PathPoint) -> bool {
         let n = (self.body / (0.5 * self.need)).ceil().clamp(0.0, 64.0) as usize;
-        let mut best = self.need;
-        for k in 0..=n {
+        let at = |k: usize| {
             let t = if n == 0 {
                 0.0
             } else {
                 self.body * k as f64 / n as f64
             };
-            let q = p.tcp - p.dir * t;
-            best = best.min(self.prox.distance(&q, best));
-            if let Some(z) = self.floor {
-                best = best.min((q.z - z).max(0.0));
+            p.tcp - p.dir * t
+        };
+        if let Some(z) = self.floor {
+            if (0..=n).any(|k| at(k).z - z < self.need) {
+                return false;
             }
         }
-        best
-    }
-
-    fn is_clear(&self, p: &PathPoint) -> bool {
-        self.clearance(p) >= self.need
+        (0..=n).all(|k| self.prox.distance(&at(k), self.need) >= self.need)
     }
 }
 
@@ -169,9 +165,11 @@ pub fn keep_clearance(
                 // (largest step count, sum of step counts, direction, step count per point)
                 let mut best: Option<(usize, usize, usize, Vec<usize>)> = None;
                 for (di, d) in dirs.iter().enumerate() {
+                    // No direction needs more steps than the best one found so far.
+                    let limit = best.as_ref().map_or(steps, |b| b.0);
                     let mut ks = Vec::with_capacity(run.len());
                     for p in &stroke[run.clone()] {
-                        let k = (1..=steps).find(|&k| {
+                        let k = (1..=limit).find(|&k| {
                             tilted(p, standoff, d, opts.step * k as f64)
                                 .is_some_and(|q| probe.is_clear(&q))
                         });
