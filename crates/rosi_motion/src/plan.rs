@@ -522,62 +522,70 @@ pub fn plan_robot(
         let m = &moves[i];
         let len = timing::tcp_length(poses);
         let v = tcp_speed(m.speed);
-        let dur = match m.kind {
-            MoveKind::AbsJ | MoveKind::J => match (joints.first(), joints.last()) {
-                (Some(a), Some(b)) => timing::joint_move_time(
-                    a,
-                    b,
-                    &speeds,
-                    opts.axis_speed_fraction,
-                    opts.axis_accel,
-                    len,
-                    v,
-                ),
-                _ => 0.0,
-            },
+        // Cartesian moves: the cruise time and the slow-down allowances at the start and the
+        // end (half of a corner's slow-down falls in the move before it, half in the move
+        // after it; a full stop at a joint move or the program's ends).
+        let (dur, ramps) = match m.kind {
+            MoveKind::AbsJ | MoveKind::J => (
+                match (joints.first(), joints.last()) {
+                    (Some(a), Some(b)) => timing::joint_move_time(
+                        a,
+                        b,
+                        &speeds,
+                        opts.axis_speed_fraction,
+                        opts.axis_accel,
+                        len,
+                        v,
+                    ),
+                    _ => 0.0,
+                },
+                None,
+            ),
             MoveKind::L | MoveKind::C => {
+                let acc = opts.tcp_accel;
                 let base = (len / v).max(timing::axis_time(joints, &inv_speed));
                 let (d0, d1) = timing::end_directions(poses);
-                let start = prev_dir.map_or(0.5 * v / opts.tcp_accel, |pd| {
-                    timing::corner_penalty(&pd, &d0, v, opts.tcp_accel)
+                let start = prev_dir.map_or(0.5 * v / acc, |pd| {
+                    0.5 * timing::corner_penalty(&pd, &d0, v, acc)
                 });
-                let next_linear = live
+                let next = live
                     .get(k + 1)
-                    .is_some_and(|&j| matches!(moves[j].kind, MoveKind::L | MoveKind::C));
-                let end = if next_linear {
-                    0.0
-                } else {
-                    0.5 * v / opts.tcp_accel
-                };
+                    .filter(|&&j| matches!(moves[j].kind, MoveKind::L | MoveKind::C))
+                    .map(|&j| timing::end_directions(&move_samples[j]).0);
+                let end = next.map_or(0.5 * v / acc, |nd| {
+                    0.5 * timing::corner_penalty(&d1, &nd, v, acc)
+                });
                 prev_dir = Some(d1);
-                base + start + end
+                (
+                    base + start + end,
+                    Some((base, start, end, v * v / (2.0 * acc))),
+                )
             }
         };
         if matches!(m.kind, MoveKind::AbsJ | MoveKind::J) {
             prev_dir = None;
         }
-        // Samples: time proportional to TCP distance for Cartesian moves, uniform for joint
-        // moves.
+        // Samples: for Cartesian moves the cruise time proportional to TCP distance and the
+        // allowances within the acceleration distance of the ends; uniform for joint moves.
         let cum: Vec<f64> = std::iter::once(0.0)
             .chain(poses.windows(2).scan(0.0, |s, w| {
                 *s += (w[1].translation.vector - w[0].translation.vector).norm();
                 Some(*s)
             }))
             .collect();
-        let cartesian = matches!(m.kind, MoveKind::L | MoveKind::C) && len > 0.0;
         for (j, p) in poses.iter().enumerate() {
             if j == 0 && !samples.is_empty() {
                 continue;
             }
-            let frac = if cartesian {
-                cum[j] / len
-            } else if poses.len() > 1 {
-                j as f64 / (poses.len() - 1) as f64
-            } else {
-                1.0
+            let dt = match ramps {
+                Some((base, start, end, ramp)) if len > 0.0 => {
+                    timing::ramp_time(cum[j], len, base, start, end, ramp)
+                }
+                _ if poses.len() > 1 => dur * j as f64 / (poses.len() - 1) as f64,
+                _ => dur,
             };
             samples.push(TrajectorySample {
-                t: t + dur * frac,
+                t: t + dt,
                 tcp: p.translation.vector.into(),
                 dir: p.rotation * Vector3::z(),
                 tool_on: m.tool_on && j + 1 < poses.len(),

@@ -87,6 +87,28 @@ pub(crate) fn corner_penalty(incoming: &Vector3, outgoing: &Vector3, v: f64, a: 
     v / a * (1.0 - c) / 2.0
 }
 
+/// Time from the start of a Cartesian move of length `len` to the point `c` along it: the
+/// cruise time `base` in proportion to the distance, the start allowance `start` over the first
+/// `ramp` metres and the end allowance `end` over the last `ramp` metres (both at most half the
+/// move), so that the extra time of slowing down is spent where the robot is slow.
+#[must_use]
+pub(crate) fn ramp_time(c: f64, len: f64, base: f64, start: f64, end: f64, ramp: f64) -> f64 {
+    if len <= 0.0 {
+        return base + start + end;
+    }
+    let c = c.clamp(0.0, len);
+    let d = ramp.min(0.5 * len);
+    let (into, out) = if d > 0.0 {
+        ((c / d).min(1.0), ((c - (len - d)) / d).max(0.0))
+    } else {
+        (
+            if c > 0.0 { 1.0 } else { 0.0 },
+            if c >= len { 1.0 } else { 0.0 },
+        )
+    };
+    base * c / len + start * into + end * out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -98,6 +120,26 @@ mod tests {
         // Short: 0.1 m, never reaches 1 m/s: 2·sqrt(0.05) s.
         assert!((trapezoid(0.1, 1.0, 2.0) - 2.0 * 0.05f64.sqrt()).abs() < 1e-12);
         assert_eq!(trapezoid(0.0, 1.0, 2.0), 0.0);
+    }
+
+    #[test]
+    fn ramp_time_spends_the_allowances_near_the_ends() {
+        // 1 m at 1 s cruise, 0.2 s at the start and 0.1 s at the end, ramps of 0.1 m.
+        let f = |c| ramp_time(c, 1.0, 1.0, 0.2, 0.1, 0.1);
+        assert_eq!(f(0.0), 0.0);
+        assert!((f(0.05) - (0.05 + 0.1)).abs() < 1e-12);
+        assert!((f(0.5) - (0.5 + 0.2)).abs() < 1e-12);
+        assert!((f(0.95) - (0.95 + 0.2 + 0.05)).abs() < 1e-12);
+        assert!((f(1.0) - 1.3).abs() < 1e-12);
+        // Monotone, also with ramps longer than half the move.
+        let g = |c| ramp_time(c, 0.1, 0.5, 0.2, 0.3, 1.0);
+        let mut last = 0.0;
+        for i in 0..=100 {
+            let v = g(f64::from(i) / 1000.0);
+            assert!(v >= last);
+            last = v;
+        }
+        assert!((last - 1.0).abs() < 1e-12);
     }
 
     #[test]
