@@ -640,9 +640,10 @@ mod tests {
         // An outside evaluator reads only the RAPID program: robtargets, vProcNNN speeddata,
         // TriggL/TriggC on and off points, and sees the film of the programmed speeds: near the
         // target (measured 54.9 µm for 52, CV 18.7 %). Ours from the planned trajectory is
-        // thicker (64.7 µm, CV 20.8 %): the timing charges the whole slow-down at the turn from
-        // a link into a stroke to the stroke's first move, spread over it (2.8 of 4.6 extra
-        // tool-on seconds), and the rest to corners and axis-limited moves.
+        // thicker (64.1 µm, CV 20.8 %): the robot slows down at the zig-zag turns into the
+        // strokes with the gun already on (about 0.1 s per stroke start where the overspray
+        // extension is blocked by the part, 4.6 s in all on the full-size demo), which a
+        // RAPID-only evaluator without acceleration does not see.
         let (project, world, wobj, cell) = demonstrator_plan();
         let files =
             rosi_rapid::export(&project, &cell, &wobj, &rosi_rapid::RapidOptions::default())
@@ -681,7 +682,7 @@ mod tests {
         // and the ring from the rim fillet, and 28 short strokes across the 35 mm side band,
         // the demonstrator got a mean of 114 µm for the 52 µm target at a CV of 34 %. The whole
         // chain here (segment, cover, motion without collision checks, coating): mean within
-        // 35 % of the target, CV under 24 % (measured: +24 %, 20.8 %), everything covered.
+        // 35 % of the target, CV under 24 % (measured: +23 %, 20.8 %), everything covered.
         let (project, world, _, cell) = demonstrator_plan();
         let trajectories: Vec<_> = cell.robots.iter().map(|p| p.trajectory.clone()).collect();
         let (c, _) = simulate_stage(&project, &world, &trajectories).unwrap();
