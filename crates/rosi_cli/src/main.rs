@@ -35,6 +35,9 @@ enum Command {
     Demo(plan::DemoArgs),
     /// Plan a workpiece (and/or a project) and write all outputs.
     Plan(plan::PlanArgs),
+    /// Whether a part can be processed in the cell, and if not why (exit 1), with areas and
+    /// patches per reason.
+    Check(plan::CheckArgs),
     /// Write the default project file.
     New(plan::NewArgs),
     /// Generate a built-in workpiece (`--list` shows them).
@@ -69,6 +72,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Demo(a) => plan::run_demo(a),
         Command::Plan(a) => plan::run_plan(a),
+        Command::Check(a) => plan::run_check(a),
         Command::New(a) => plan::run_new(a),
         Command::Shape(a) => mesh::run_shape(a),
         Command::MeshStats(a) => mesh::run_mesh_stats(a),

@@ -46,6 +46,30 @@ pub struct PlanArgs {
     /// new ones; refused unless they were planned for this workpiece and placement.
     #[arg(long)]
     pub paths: Option<PathBuf>,
+    /// When the part cannot be processed completely, export the programs of what can be done
+    /// and report what was left out (without it: a report, no programs, exit code 1).
+    #[arg(long)]
+    pub allow_partial: bool,
+}
+
+/// Arguments of `rosi3d check`.
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// The workpiece: STEP, IGES, STL, OBJ or PLY (overrides the project's workpiece).
+    #[arg(long)]
+    pub workpiece: Option<PathBuf>,
+    /// The project file (default: the built-in default cell and process parameters).
+    #[arg(long)]
+    pub project: Option<PathBuf>,
+    /// Length unit of a mesh workpiece file (CAD files carry their own).
+    #[arg(long, default_value = "mm")]
+    pub units: LengthUnit,
+    /// CAD import time limit in seconds.
+    #[arg(long, default_value_t = 120.0)]
+    pub cad_timeout: f64,
+    /// Print the answer as JSON (the `feasibility` object of report.json).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `rosi3d new`.
@@ -119,9 +143,54 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
             ..Default::default()
         },
         paths_file: args.paths.clone(),
+        allow_partial: args.allow_partial,
         ..Default::default()
     };
     run(&project, &out, args.reproducible, &opts)
+}
+
+/// `rosi3d check`: whether the part can be processed in the cell, and if not why (exit 0 when
+/// it can, 1 when it cannot, 2 for bad input). Plans up to motion, writes nothing.
+pub fn run_check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
+    let project = project_from_args(
+        args.project.as_deref(),
+        args.workpiece.as_deref(),
+        args.units,
+        "give --workpiece FILE or --project FILE",
+    )?;
+    if !(args.cad_timeout > 0.0 && args.cad_timeout.is_finite()) {
+        bail!("--cad-timeout must be a positive number of seconds");
+    }
+    let opts = PlanOptions {
+        cad: rosi_cad::CadImportOptions {
+            timeout: std::time::Duration::from_secs_f64(args.cad_timeout),
+            ..Default::default()
+        },
+        check_only: true,
+        reproducible: true,
+        ..Default::default()
+    };
+    let mut progress = CliProgress::new();
+    let outcome = rosi_job::plan(&project, Path::new("."), &opts, &mut progress)?;
+    let feas = outcome.report.feasibility.unwrap_or_default();
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&feas).context("feasibility as JSON")?
+        );
+    } else if feas.feasible {
+        println!("feasible: every paintable region can be sprayed and dried in this cell");
+    } else {
+        println!("not feasible:");
+        for l in feas.lines() {
+            println!("  {l}");
+        }
+    }
+    Ok(if feas.feasible {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 fn run(
@@ -183,6 +252,23 @@ fn run(
     println!("results in {}:", out.display());
     for f in &outcome.files {
         println!("  {}", f.display());
+    }
+    if let Some(feas) = rep.feasibility.as_ref().filter(|f| !f.feasible) {
+        let lines = feas.lines();
+        if opts.allow_partial {
+            eprintln!("planned what is possible; left out:");
+        } else {
+            eprintln!(
+                "error: the part cannot be processed completely (no programs written; \
+                 --allow-partial exports what can be done):"
+            );
+        }
+        for l in &lines {
+            eprintln!("  {l}");
+        }
+        if !opts.allow_partial {
+            return Ok(ExitCode::from(1));
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

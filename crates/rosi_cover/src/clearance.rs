@@ -16,6 +16,7 @@
 use rosi_core::math::{UnitQuaternion, UnitVector3, Vector3};
 use rosi_core::mesh::TriMesh;
 use rosi_core::path::PathPoint;
+use rosi_core::PatchId;
 
 use crate::grid::MeshProximity;
 use crate::raster::PatchRaster;
@@ -50,7 +51,7 @@ impl Default for ClearanceOptions {
 }
 
 /// What [`keep_clearance`] did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ClearanceFigures {
     /// Points whose spray direction was tilted (including the ramps).
     pub tilted: usize,
@@ -58,6 +59,8 @@ pub struct ClearanceFigures {
     pub still_close: usize,
     /// Points dropped because no tilt frees them (runs at stroke ends, whole strokes).
     pub dropped: usize,
+    /// The dropped points per patch, in patch order.
+    pub dropped_per_patch: Vec<(PatchId, usize)>,
 }
 
 /// Candidate tilt directions: world axes and diagonals (fixed, so a run keeps one direction).
@@ -222,6 +225,10 @@ pub fn keep_clearance(
             }
             for run in drop_run.into_iter().rev() {
                 figures.dropped += run.len();
+                match figures.dropped_per_patch.last_mut() {
+                    Some((p, n)) if *p == raster.patch => *n += run.len(),
+                    _ => figures.dropped_per_patch.push((raster.patch, run.len())),
+                }
                 stroke.drain(run);
             }
         }
@@ -241,7 +248,6 @@ mod tests {
     #![allow(clippy::unwrap_used, reason = "tests")]
     use super::*;
     use rosi_core::math::Point3;
-    use rosi_core::PatchId;
 
     /// A floor (z = 0, 1 m square) and a wall (x = 0, 0.3 m high) meeting in a concave corner.
     fn corner() -> TriMesh {
@@ -356,6 +362,7 @@ mod tests {
             &ClearanceOptions::default(),
         );
         assert_eq!((f.still_close, f.dropped), (0, 1));
+        assert_eq!(f.dropped_per_patch, vec![(PatchId(0), 1)]);
         assert!(
             rasters.is_empty(),
             "the only stroke is dropped, and its raster"

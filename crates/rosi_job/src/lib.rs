@@ -8,6 +8,7 @@
 //! [`report::Report`].
 
 pub mod coating;
+pub mod feasibility;
 pub mod figures;
 pub mod pipeline;
 pub mod render;

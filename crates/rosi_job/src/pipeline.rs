@@ -153,6 +153,11 @@ pub struct PlanOptions {
     /// Plan from the paths of this path file (`paths.json`) instead of ordering new ones; it
     /// must have been planned for the same workpiece mesh, placement and enabled tasks.
     pub paths_file: Option<PathBuf>,
+    /// Export the programs of what can be done when the part cannot be processed completely
+    /// (`--allow-partial`); without it an infeasible part gets a report but no programs.
+    pub allow_partial: bool,
+    /// Stop after motion planning and write nothing: the feasibility check (`rosi3d check`).
+    pub check_only: bool,
 }
 
 /// Why a job could not run. [`JobError::exit_code`] maps it onto the CLI contract.
@@ -427,14 +432,31 @@ pub fn plan(
             .filter(|t| t.enabled)
             .map(rosi_cover::ToolParams::from_task)
             .collect();
-        let rasters = timer.run(Stage::Cover, || {
-            let r: Vec<_> = tools
+        let (rasters, clearance) = timer.run(Stage::Cover, || {
+            let mut r: Vec<_> = tools
                 .iter()
                 .map(|t| rosi_cover::rasters(&world, &seg, t, &cover_opts))
                 .collect();
-            Ok((r, StageStatus::Done))
+            // Gun clearance in concave corners (route repeats it; nothing is left to do then).
+            let clear: Vec<crate::feasibility::TaskClearance> = r
+                .iter_mut()
+                .zip(&tools)
+                .map(|(r, t)| crate::feasibility::TaskClearance {
+                    task: t.task.clone(),
+                    figures: rosi_cover::clearance::keep_clearance(
+                        &world,
+                        r,
+                        t.standoff,
+                        cover_opts.floor,
+                        &cover_opts.clearance,
+                    ),
+                    stroke_spacing: t.spacing(),
+                    point_spacing: cover_opts.point_spacing,
+                })
+                .collect();
+            Ok(((r, clear), StageStatus::Done))
         })?;
-        (seg, (rasters, tools, cover_opts))
+        (seg, (rasters, tools, cover_opts, clearance))
     };
     // The coverage path of every enabled task, for the motion stage.
     let paths: Vec<rosi_core::path::TaskPath> = timer.run(Stage::Order, || {
@@ -442,7 +464,7 @@ pub fn plan(
             let key = rosi_io::paths_file::WorkpieceKey::new(&mesh, &wobj);
             return load_paths(f, &key, project);
         }
-        let (r, tools, o) = &rasters;
+        let (r, tools, o, _) = &rasters;
         let p = r
             .iter()
             .zip(tools)
@@ -451,7 +473,7 @@ pub fn plan(
         Ok((p, StageStatus::Done))
     })?;
 
-    let robot_plans = timer.run(Stage::Motion, || {
+    let (robot_plans, blocked) = timer.run(Stage::Motion, || {
         Ok((
             plan_motion(project, &world, &paths, &mut warnings)?,
             StageStatus::Done,
@@ -463,7 +485,24 @@ pub fn plan(
             StageStatus::Done,
         ))
     })?;
+    let feasibility = crate::feasibility::assess(&crate::feasibility::Findings {
+        world: &world,
+        segmentation: &segmentation,
+        reach: &reach,
+        clearance: &rasters.3,
+        paths: &paths,
+        plans: &cell.robots,
+        blocked: &blocked,
+    });
     let coating = timer.run(Stage::Simulate, || {
+        if opts.check_only {
+            return Ok((
+                None,
+                StageStatus::Skipped {
+                    reason: "feasibility check only".into(),
+                },
+            ));
+        }
         let trajectories: Vec<_> = cell.robots.iter().map(|r| r.trajectory.clone()).collect();
         if trajectories.is_empty() {
             return Ok((
@@ -476,9 +515,19 @@ pub fn plan(
         crate::coating::simulate_stage(project, &world, &trajectories).map(|(c, s)| (Some(c), s))
     })?;
     let rapid = timer.run(Stage::Export, || {
+        if opts.check_only {
+            let reason = "feasibility check only".into();
+            return Ok((None, StageStatus::Skipped { reason }));
+        }
+        if !blocked.is_empty() || (!feasibility.feasible && !opts.allow_partial) {
+            let reason = "the part cannot be processed completely (see feasibility); \
+                          plan with --allow-partial to export what can be done"
+                .into();
+            return Ok((None, StageStatus::Skipped { reason }));
+        }
         let f = rosi_rapid::export(project, &cell, &wobj, &rosi_rapid::RapidOptions::default())
             .map_err(|e| JobError::Input(format!("RAPID export: {e}")))?;
-        Ok((f, StageStatus::Done))
+        Ok((Some(f), StageStatus::Done))
     })?;
 
     // The output folder. The report covers every stage before writing it.
@@ -509,8 +558,15 @@ pub fn plan(
         .as_ref()
         .map(crate::coating::figures)
         .unwrap_or_default();
+    rep.feasibility = Some(feasibility);
     rep.stages.clone_from(&timer.stages);
     rep.warnings = warnings.items().to_vec();
+    if opts.check_only {
+        return Ok(PlanOutcome {
+            report: rep,
+            files: Vec::new(),
+        });
+    }
     timer.progress.stage_started(Stage::Write);
     let t = Instant::now();
     let coating_html = coating
@@ -533,12 +589,14 @@ pub fn plan(
     );
     rosi_io::paths_file::save(&p, &doc).map_err(|e| JobError::Input(e.to_string()))?;
     files.push(p);
-    files.extend(
-        rosi_rapid::write_folder(out_dir, &rapid).map_err(|e| match e {
-            rosi_rapid::RapidError::Io { path, source } => JobError::Io { path, source },
-            e => JobError::Input(e.to_string()),
-        })?,
-    );
+    if let Some(rapid) = &rapid {
+        files.extend(
+            rosi_rapid::write_folder(out_dir, rapid).map_err(|e| match e {
+                rosi_rapid::RapidError::Io { path, source } => JobError::Io { path, source },
+                e => JobError::Input(e.to_string()),
+            })?,
+        );
+    }
     timer
         .progress
         .stage_finished(Stage::Write, &StageStatus::Done, t.elapsed().as_secs_f64());
@@ -684,9 +742,14 @@ pub fn world_center(world: &TriMesh) -> Point3 {
         .map_or_else(Point3::origin, |b| b.center())
 }
 
+/// The programs planned, and the tasks left out because their robot's home pose is not free
+/// (`(task, reason)`).
+pub type MotionOutcome = (Vec<rosi_motion::RobotPlan>, Vec<(String, String)>);
+
 /// Motion planning of every enabled task's path on the collision scene of the cell (both
 /// robots, tools, table, floor, the part); unreachable, colliding and jumping targets become
-/// warnings.
+/// warnings. Tasks whose robot cannot even stand at home (the part reaches into it) are left
+/// out and returned as `(task, reason)`.
 ///
 /// # Errors
 /// [`JobError::Input`] when the scene cannot be built or a path belongs to no robot.
@@ -695,12 +758,36 @@ pub fn plan_motion(
     world: &TriMesh,
     paths: &[rosi_core::path::TaskPath],
     warnings: &mut Warnings,
-) -> Result<Vec<rosi_motion::RobotPlan>, JobError> {
+) -> Result<MotionOutcome, JobError> {
     let scene = rosi_collision::Scene::new(project, world, &Default::default())
         .map_err(|e| JobError::Input(format!("collision scene: {e}")))?;
     let opts = rosi_motion::MotionOptions::default();
-    let robots = rosi_motion::plan_robots(project, paths, &scene, &opts)
-        .map_err(|e| JobError::Input(e.to_string()))?;
+    let mut blocked = Vec::new();
+    let mut planned = project.clone();
+    let robots = loop {
+        match rosi_motion::plan_robots(&planned, paths, &scene, &opts) {
+            Ok(r) => break r,
+            Err(rosi_motion::MotionError::Home { task, reason }) => {
+                let Some(t) = planned
+                    .tasks
+                    .iter_mut()
+                    .find(|t| t.task == task && t.enabled)
+                else {
+                    return Err(JobError::Input(format!(
+                        "task {task}: the robot's home pose is not free: {reason}"
+                    )));
+                };
+                t.enabled = false;
+                warnings.push(
+                    "motion",
+                    "home_blocked",
+                    format!("{task}: not planned, the robot's home pose is not free: {reason}"),
+                );
+                blocked.push((task, reason));
+            }
+            Err(e) => return Err(JobError::Input(e.to_string())),
+        }
+    };
     for r in &robots {
         if let Some(u) = r.unreachable.first() {
             warnings.push(
@@ -738,5 +825,5 @@ pub fn plan_motion(
             );
         }
     }
-    Ok(robots)
+    Ok((robots, blocked))
 }

@@ -544,6 +544,9 @@ pub struct Report {
     pub stages: Vec<StageRecord>,
     /// Stages that are not implemented in this build (nothing was produced for them).
     pub missing_stages: Vec<String>,
+    /// Whether the part can be processed completely, and if not why (`rosi3d check`).
+    #[serde(default)]
+    pub feasibility: Option<crate::feasibility::Feasibility>,
     /// Partial problems.
     pub warnings: Vec<Warning>,
 }
@@ -626,6 +629,7 @@ impl Report {
             cycle_time_s: None,
             stages: Vec::new(),
             missing_stages: Vec::new(),
+            feasibility: None,
             warnings: Vec::new(),
         }
     }

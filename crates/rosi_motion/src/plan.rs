@@ -232,7 +232,8 @@ fn build_specs(
 /// The specs again with a detour over the part for every tool-off joint move of `sol` that
 /// collides: up in the world to the clear height (the retract distance above the highest TCP
 /// and surface point of the path) from where it starts, a joint move across, down to its
-/// target. `None` when no joint move collides.
+/// target. Helper targets with the tool off (approach and retract points, transition lifts —
+/// not points of the path) that are unreachable are left out. `None` when nothing changes.
 fn detour_specs(
     specs: &[Spec],
     sol: &search::Solution,
@@ -271,9 +272,38 @@ fn detour_specs(
         },
     };
     let mut out = Vec::with_capacity(specs.len() + 16);
+    let key = |p: &Vector3| [p.x, p.y, p.z].map(|c| (c * 1e6).round() as i64);
+    let on_path: std::collections::BTreeSet<[i64; 3]> = path
+        .segments
+        .iter()
+        .flat_map(|s| &s.points)
+        .map(|p| key(&p.tcp.coords))
+        .collect();
     let mut prev: Option<usize> = None;
     let mut changed = false;
+    let mut joint_next = false;
     for (r, spec) in specs.iter().enumerate() {
+        let helper = !spec.tool_on
+            && spec.rung.fixed.is_none()
+            && matches!(
+                spec.purpose,
+                MovePurpose::Approach | MovePurpose::Retract | MovePurpose::Transition
+            )
+            && !on_path.contains(&key(&spec.rung.frame.translation.vector));
+        if helper && sol.chosen[r].is_none() {
+            joint_next |= spec.rung.edge == EdgeKind::Joint;
+            changed = true;
+            continue;
+        }
+        let spec = &if joint_next && spec.rung.fixed.is_none() {
+            joint_next = false;
+            let mut s = *spec;
+            s.rung.edge = EdgeKind::Joint;
+            s.speed = SpeedRef::Joint;
+            s
+        } else {
+            *spec
+        };
         let bad = !spec.tool_on
             && sol.edges[r]
                 .as_ref()

@@ -57,6 +57,16 @@ fn demo_runs_every_stage_and_writes_the_output_folder() {
         assert!(t.join(&format!("d/{task}/motion.json")).is_file());
     }
     assert_eq!(rep["motion"].as_array().unwrap().len(), 2);
+    // Issue 7: the demonstrator is done completely in the default cell, collision-free.
+    for m in rep["motion"].as_array().unwrap() {
+        assert_eq!(m["unreachable"], 0, "{m}");
+        assert_eq!(m["colliding"], 0, "{m}");
+    }
+    assert_eq!(
+        rep["feasibility"]["feasible"], true,
+        "{}",
+        rep["feasibility"]
+    );
     assert!(rep["cycle_time_s"].as_f64().unwrap() > 10.0);
     let w = &rep["workpiece"]["prepared"];
     assert_eq!(w["closed"], true);
@@ -105,7 +115,10 @@ fn plan_a_mesh_file_from_shape() {
     let t = TestDir::new();
     t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.stl"])
         .expect_code(0);
-    let r = t.run(&["plan", "--workpiece", "cube.stl"]).expect_code(0);
+    // (--allow-partial: in the default cell a few cube moves still collide; see issue 7.)
+    let r = t
+        .run(&["plan", "--workpiece", "cube.stl", "--allow-partial"])
+        .expect_code(0);
     assert!(r.stdout.contains("200 × 200 × 200 mm"), "{}", r.stdout);
     let rep = t.json("out/cube/report.json");
     assert_eq!(rep["workpiece"]["kind"], "mesh");
@@ -197,4 +210,88 @@ fn mesh_stats_of_a_cube() {
     assert!((v["size_mm"][0].as_f64().unwrap() - 200_000.0).abs() < 1e-3);
     let r = t.run(&["mesh-stats", "cube.ply"]).expect_code(0);
     assert!(r.stdout.contains("inradius/circumradius"), "{}", r.stdout);
+}
+
+/// An ASCII STL of a 200 mm cube with a 40 × 40 mm pocket 180 mm deep in its top: too narrow
+/// for the guns at their stand-off.
+fn cup_stl() -> String {
+    let (x, h, p, d) = (100.0f64, 200.0f64, 20.0f64, 180.0f64);
+    let a = |x: f64, y: f64, z: f64| [x, y, z];
+    let mut tris: Vec<[[f64; 3]; 3]> = Vec::new();
+    let mut quad = |q: [[f64; 3]; 4]| {
+        tris.push([q[0], q[1], q[2]]);
+        tris.push([q[0], q[2], q[3]]);
+    };
+    quad([a(-x, -x, 0.0), a(-x, x, 0.0), a(x, x, 0.0), a(x, -x, 0.0)]);
+    quad([a(-x, -x, 0.0), a(x, -x, 0.0), a(x, -x, h), a(-x, -x, h)]);
+    quad([a(x, x, 0.0), a(-x, x, 0.0), a(-x, x, h), a(x, x, h)]);
+    quad([a(-x, x, 0.0), a(-x, -x, 0.0), a(-x, -x, h), a(-x, x, h)]);
+    quad([a(x, -x, 0.0), a(x, x, 0.0), a(x, x, h), a(x, -x, h)]);
+    let o = [a(-x, -x, h), a(x, -x, h), a(x, x, h), a(-x, x, h)];
+    let i = [a(-p, -p, h), a(p, -p, h), a(p, p, h), a(-p, p, h)];
+    let z = h - d;
+    let b = [a(-p, -p, z), a(p, -p, z), a(p, p, z), a(-p, p, z)];
+    for k in 0..4 {
+        quad([o[k], o[(k + 1) % 4], i[(k + 1) % 4], i[k]]);
+        quad([i[k], i[(k + 1) % 4], b[(k + 1) % 4], b[k]]);
+    }
+    quad(b);
+    let mut s = String::from("solid cup\n");
+    for t in &tris {
+        s.push_str("facet normal 0 0 0\nouter loop\n");
+        for v in t {
+            s.push_str(&format!("vertex {} {} {}\n", v[0], v[1], v[2]));
+        }
+        s.push_str("endloop\nendfacet\n");
+    }
+    s.push_str("endsolid cup\n");
+    s
+}
+
+#[test]
+fn check_rejects_a_deep_narrow_cavity_and_plan_needs_allow_partial() {
+    let t = TestDir::new();
+    std::fs::write(t.join("cup.stl"), cup_stl()).unwrap();
+    let r = t.run(&["check", "--workpiece", "cup.stl"]).expect_code(1);
+    assert!(r.stdout.contains("not feasible"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("cavities too narrow for the stand-off"),
+        "{}",
+        r.stdout
+    );
+    let r = t
+        .run(&["check", "--workpiece", "cup.stl", "--json"])
+        .expect_code(1);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(v["feasible"], false);
+    let kinds: Vec<&str> = v["reasons"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["kind"].as_str().unwrap())
+        .collect();
+    assert!(kinds.contains(&"cavity_too_narrow"), "{kinds:?}");
+    for reason in v["reasons"].as_array().unwrap() {
+        assert!(reason["area_cm2"].as_f64().unwrap() > 0.0, "{reason}");
+    }
+    // plan: a report but no programs, exit 1 …
+    let r = t
+        .run(&["plan", "--workpiece", "cup.stl", "--out", "o1"])
+        .expect_code(1);
+    assert!(r.stderr.contains("--allow-partial"), "{}", r.stderr);
+    assert!(t.join("o1/report.json").exists());
+    assert!(!t.join("o1/T_ROB1").exists());
+    let rep = t.json("o1/report.json");
+    assert_eq!(rep["feasibility"]["feasible"], false);
+    // … and with --allow-partial the programs of what can be done.
+    t.run(&[
+        "plan",
+        "--workpiece",
+        "cup.stl",
+        "--out",
+        "o2",
+        "--allow-partial",
+    ])
+    .expect_code(0);
+    assert!(t.join("o2/T_ROB1/motion.json").exists());
 }
