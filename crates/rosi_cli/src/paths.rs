@@ -6,22 +6,15 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use rosi_core::mesh::repair::{self, RepairOptions};
-use rosi_core::units::LengthUnit;
 use rosi_core::Warnings;
 use rosi_job::PlanOptions;
 
 /// Arguments of `rosi3d paths`.
 #[derive(Debug, clap::Args)]
 pub struct PathsArgs {
-    /// The workpiece: STEP, IGES, STL, OBJ or PLY (overrides the project's workpiece).
-    #[arg(long)]
-    pub workpiece: Option<PathBuf>,
-    /// The project file (default: the built-in default cell and process parameters).
-    #[arg(long)]
-    pub project: Option<PathBuf>,
-    /// Length unit of a mesh workpiece file (CAD files carry their own).
-    #[arg(long, default_value = "mm")]
-    pub units: LengthUnit,
+    /// Workpiece and project.
+    #[command(flatten)]
+    pub input: crate::plan::InputArgs,
     /// Output folder: `paths.json` (world frame, metres; `rosi3d plan --paths` reads it) is
     /// written there.
     #[arg(long)]
@@ -29,12 +22,9 @@ pub struct PathsArgs {
 }
 
 pub fn run_paths(args: &PathsArgs) -> anyhow::Result<ExitCode> {
-    let project = crate::plan::project_from_args(
-        args.project.as_deref(),
-        args.workpiece.as_deref(),
-        args.units,
-        "give --workpiece FILE or --project FILE",
-    )?;
+    let project = args
+        .input
+        .project("give --workpiece FILE or --project FILE")?;
     project.validate().context("project")?;
     let mut warnings = Warnings::new();
     let loaded = rosi_job::load_workpiece(

@@ -21,9 +21,9 @@ pub struct DemoArgs {
     pub reproducible: bool,
 }
 
-/// Arguments of `rosi3d plan`.
+/// The workpiece and project arguments of `plan`, `check` and `paths`.
 #[derive(Debug, clap::Args)]
-pub struct PlanArgs {
+pub struct InputArgs {
     /// The workpiece: STEP, IGES, STL, OBJ or PLY (overrides the project's workpiece).
     #[arg(long)]
     pub workpiece: Option<PathBuf>,
@@ -33,6 +33,38 @@ pub struct PlanArgs {
     /// Length unit of a mesh workpiece file (CAD files carry their own).
     #[arg(long, default_value = "mm")]
     pub units: LengthUnit,
+}
+
+impl InputArgs {
+    /// The project: the project file (or the default cell) with `--workpiece` replacing its
+    /// workpiece; `missing` is the error when neither is given.
+    pub fn project(&self, missing: &str) -> anyhow::Result<Project> {
+        project_from_args(
+            self.project.as_deref(),
+            self.workpiece.as_deref(),
+            self.units,
+            missing,
+        )
+    }
+}
+
+/// CAD import options with a time limit of `seconds` (checked).
+fn cad_options(seconds: f64) -> anyhow::Result<rosi_cad::CadImportOptions> {
+    if !(seconds > 0.0 && seconds.is_finite()) {
+        bail!("--cad-timeout must be a positive number of seconds");
+    }
+    Ok(rosi_cad::CadImportOptions {
+        timeout: std::time::Duration::from_secs_f64(seconds),
+        ..Default::default()
+    })
+}
+
+/// Arguments of `rosi3d plan`.
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    /// Workpiece and project.
+    #[command(flatten)]
+    pub input: InputArgs,
     /// Output folder (default: out/NAME, NAME being the workpiece name).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -55,15 +87,9 @@ pub struct PlanArgs {
 /// Arguments of `rosi3d check`.
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
-    /// The workpiece: STEP, IGES, STL, OBJ or PLY (overrides the project's workpiece).
-    #[arg(long)]
-    pub workpiece: Option<PathBuf>,
-    /// The project file (default: the built-in default cell and process parameters).
-    #[arg(long)]
-    pub project: Option<PathBuf>,
-    /// Length unit of a mesh workpiece file (CAD files carry their own).
-    #[arg(long, default_value = "mm")]
-    pub units: LengthUnit,
+    /// Workpiece and project.
+    #[command(flatten)]
+    pub input: InputArgs,
     /// CAD import time limit in seconds.
     #[arg(long, default_value_t = 120.0)]
     pub cad_timeout: f64,
@@ -119,12 +145,9 @@ pub(crate) fn project_from_args(
 }
 
 pub fn run_plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
-    let project = project_from_args(
-        args.project.as_deref(),
-        args.workpiece.as_deref(),
-        args.units,
-        "give --workpiece FILE or --project FILE (or run `rosi3d demo`)",
-    )?;
+    let project = args
+        .input
+        .project("give --workpiece FILE or --project FILE (or run `rosi3d demo`)")?;
     let out = args.out.clone().unwrap_or_else(|| {
         let stem = match &project.workpiece.source {
             WorkpieceSource::File { path, .. } => path
@@ -134,14 +157,8 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
         };
         PathBuf::from("out").join(stem)
     });
-    if !(args.cad_timeout > 0.0 && args.cad_timeout.is_finite()) {
-        bail!("--cad-timeout must be a positive number of seconds");
-    }
     let opts = PlanOptions {
-        cad: rosi_cad::CadImportOptions {
-            timeout: std::time::Duration::from_secs_f64(args.cad_timeout),
-            ..Default::default()
-        },
+        cad: cad_options(args.cad_timeout)?,
         paths_file: args.paths.clone(),
         allow_partial: args.allow_partial,
         ..Default::default()
@@ -152,20 +169,11 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
 /// `rosi3d check`: whether the part can be processed in the cell, and if not why (exit 0 when
 /// it can, 1 when it cannot, 2 for bad input). Plans up to motion, writes nothing.
 pub fn run_check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
-    let project = project_from_args(
-        args.project.as_deref(),
-        args.workpiece.as_deref(),
-        args.units,
-        "give --workpiece FILE or --project FILE",
-    )?;
-    if !(args.cad_timeout > 0.0 && args.cad_timeout.is_finite()) {
-        bail!("--cad-timeout must be a positive number of seconds");
-    }
+    let project = args
+        .input
+        .project("give --workpiece FILE or --project FILE")?;
     let opts = PlanOptions {
-        cad: rosi_cad::CadImportOptions {
-            timeout: std::time::Duration::from_secs_f64(args.cad_timeout),
-            ..Default::default()
-        },
+        cad: cad_options(args.cad_timeout)?,
         check_only: true,
         reproducible: true,
         ..Default::default()
