@@ -412,6 +412,25 @@ pub fn plan_robot(
         }
         None => (specs, sol),
     };
+    // Moves that still collide: their end targets get tilted alternatives (kept when better).
+    let mut widen = vec![false; specs.len()];
+    for (r, e) in sol.edges.iter().enumerate() {
+        if e.as_ref().is_some_and(|e| e.collision) {
+            widen[r] = true;
+            widen[r.saturating_sub(1)] = true;
+        }
+    }
+    let sol = if widen.iter().any(|&w| w) {
+        let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
+        let sol2 = search::solve_widened(&ctx, &rungs, coll, opts, &widen);
+        if faults(&sol2) < faults(&sol) {
+            sol2
+        } else {
+            sol
+        }
+    } else {
+        sol
+    };
     if let Some(reason) = sol.reasons.first().cloned().flatten() {
         return Err(MotionError::Home {
             task: setup.task.clone(),

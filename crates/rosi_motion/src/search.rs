@@ -142,11 +142,14 @@ fn build_nodes(
     rungs: &[Rung],
     coll: &dyn CollisionCheck,
     opts: &MotionOptions,
+    widen: &[bool],
 ) -> Vec<(Vec<Node>, Option<String>)> {
     let angles = free_angles(opts);
     rungs
         .par_iter()
-        .map(|rung| {
+        .enumerate()
+        .map(|(ri, rung)| {
+            let widened = widen.get(ri).copied().unwrap_or(false);
             if let Some(j) = rung.fixed {
                 let ok = coll.pose_free(ctx.index, &j);
                 let node = Node {
@@ -179,7 +182,13 @@ fn build_nodes(
             );
             for (fi, base) in frames.enumerate() {
                 // A tilt only when the smaller ones (every direction) found nothing.
-                if fi > 0 && (fi - 1) % opts.tilt_azimuths.max(1) == 0 && !nodes.is_empty() {
+                // (A widened rung also gets the first tilt level next to its own nodes.)
+                let az = opts.tilt_azimuths.max(1);
+                if fi > 0
+                    && (fi - 1) % az == 0
+                    && !nodes.is_empty()
+                    && !(widened && (fi - 1) / az == 0)
+                {
                     break;
                 }
                 for &a in &angles {
@@ -522,7 +531,21 @@ pub fn solve(
     coll: &dyn CollisionCheck,
     opts: &MotionOptions,
 ) -> Solution {
-    let nodes = build_nodes(ctx, rungs, coll, opts);
+    solve_widened(ctx, rungs, coll, opts, &[])
+}
+
+/// [`solve`] where the rungs flagged in `widen` also get the targets tilted by one
+/// [`MotionOptions::tilt_step`] as nodes, next to their own (for targets whose motions collide
+/// in every configuration of the untilted frame).
+#[must_use]
+pub fn solve_widened(
+    ctx: &RobotContext<'_>,
+    rungs: &[Rung],
+    coll: &dyn CollisionCheck,
+    opts: &MotionOptions,
+    widen: &[bool],
+) -> Solution {
+    let nodes = build_nodes(ctx, rungs, coll, opts, widen);
     let inv_speed: [f64; 6] = std::array::from_fn(|i| 1.0 / ctx.model.max_axis_speeds()[i]);
     let mut banned = Banned::new();
     let mut cache: HashMap<(usize, u32, u32), EdgeCheck> = HashMap::new();
