@@ -463,23 +463,7 @@ pub struct FolderCoating {
 /// Insert (or replace) the coating section in a `report.html` text, before the stage table.
 #[must_use]
 pub fn with_coating_section(html: &str, section: &str) -> String {
-    const START: &str = "<!-- coating -->";
-    const END: &str = "<!-- /coating -->";
-    let block = format!("{START}\n{section}{END}\n");
-    if let (Some(a), Some(b)) = (html.find(START), html.find(END)) {
-        if a < b {
-            return format!(
-                "{}{block}{}",
-                &html[..a],
-                &html[b + END.len()..].trim_start_matches('\n')
-            );
-        }
-    }
-    let at = html
-        .find("<h2>Stages</h2>")
-        .or_else(|| html.find("</body>"))
-        .unwrap_or(html.len());
-    format!("{}{block}{}", &html[..at], &html[at..])
+    crate::report::with_section(html, "coating", section, &[])
 }
 
 /// Recompute the coating of an existing output folder (`project.toml`, `workpiece.stl` in the

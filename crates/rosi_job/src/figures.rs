@@ -372,24 +372,7 @@ pub fn paths_section(
 /// table (or the end), replacing an earlier one.
 #[must_use]
 pub fn with_paths_section(html: &str, section: &str) -> String {
-    const START: &str = "<!-- paths -->";
-    const END: &str = "<!-- /paths -->";
-    let block = format!("{START}\n{section}{END}\n");
-    if let (Some(a), Some(b)) = (html.find(START), html.find(END)) {
-        if a < b {
-            return format!(
-                "{}{block}{}",
-                &html[..a],
-                html[b + END.len()..].trim_start_matches('\n')
-            );
-        }
-    }
-    let at = html
-        .find("<!-- coating -->")
-        .or_else(|| html.find("<h2>Stages</h2>"))
-        .or_else(|| html.find("</body>"))
-        .unwrap_or(html.len());
-    format!("{}{block}{}", &html[..at], &html[at..])
+    crate::report::with_section(html, "paths", section, &["<!-- coating -->"])
 }
 
 #[cfg(test)]

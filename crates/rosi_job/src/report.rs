@@ -876,3 +876,28 @@ fn fmt3(v: &[f64; 3]) -> String {
 fn fmt4(v: &[f64; 4]) -> String {
     format!("[{:.6}, {:.6}, {:.6}, {:.6}]", v[0], v[1], v[2], v[3])
 }
+
+/// Put `section` into a `report.html` text between the markers `<!-- name -->` and
+/// `<!-- /name -->`, replacing an earlier one; a new section goes before the first of
+/// `before` found, else before the stage table, else before `</body>`, else at the end.
+#[must_use]
+pub fn with_section(html: &str, name: &str, section: &str, before: &[&str]) -> String {
+    let start = format!("<!-- {name} -->");
+    let end = format!("<!-- /{name} -->");
+    let block = format!("{start}\n{section}{end}\n");
+    if let (Some(a), Some(b)) = (html.find(&start), html.find(&end)) {
+        if a < b {
+            return format!(
+                "{}{block}{}",
+                &html[..a],
+                html[b + end.len()..].trim_start_matches('\n')
+            );
+        }
+    }
+    let at = before
+        .iter()
+        .chain(&["<h2>Stages</h2>", "</body>"])
+        .find_map(|m| html.find(m))
+        .unwrap_or(html.len());
+    format!("{}{block}{}", &html[..at], &html[at..])
+}
