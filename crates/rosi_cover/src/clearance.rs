@@ -249,6 +249,14 @@ mod tests {
     use super::*;
     use rosi_core::math::Point3;
 
+    /// A raster of one stroke of one point, in patch 0.
+    fn one_point(p: PathPoint) -> Vec<PatchRaster> {
+        vec![PatchRaster {
+            patch: PatchId(0),
+            strokes: vec![vec![p]],
+        }]
+    }
+
     /// A floor (z = 0, 1 m square) and a wall (x = 0, 0.3 m high) meeting in a concave corner.
     fn corner() -> TriMesh {
         let v = vec![
@@ -313,10 +321,7 @@ mod tests {
             surface: s,
             on_part: true,
         };
-        let mut rasters = vec![PatchRaster {
-            patch: PatchId(0),
-            strokes: vec![vec![p]],
-        }];
+        let mut rasters = one_point(p);
         let f = keep_clearance(
             &mesh,
             &mut rasters,
@@ -350,10 +355,7 @@ mod tests {
             surface: s,
             on_part: true,
         };
-        let mut rasters = vec![PatchRaster {
-            patch: PatchId(0),
-            strokes: vec![vec![p]],
-        }];
+        let mut rasters = one_point(p);
         let f = keep_clearance(
             &mesh,
             &mut rasters,
@@ -433,12 +435,7 @@ mod tests {
             surface: s,
             on_part: true,
         };
-        let raster = || {
-            vec![PatchRaster {
-                patch: PatchId(0),
-                strokes: vec![vec![p]],
-            }]
-        };
+        let raster = || one_point(p);
         let no_body = ClearanceOptions {
             body_fraction: 0.0,
             ..ClearanceOptions::default()

@@ -285,7 +285,7 @@ fn ends(raster: &PatchRaster, v: Variant) -> (Point3, Point3) {
 }
 
 /// The coverage path of one task over the patches of `seg` (world-frame `mesh`, the one the
-/// segmentation was made on): [`rasters`] then [`route`].
+/// segmentation was made on): [`rasters`], [`keep_clear`], then [`route`].
 #[must_use]
 pub fn cover(
     mesh: &TriMesh,
@@ -294,8 +294,37 @@ pub fn cover(
     opts: &CoverOptions,
     warnings: &mut Warnings,
 ) -> TaskPath {
-    let r = rasters(mesh, seg, tool, opts);
+    let mut r = rasters(mesh, seg, tool, opts);
+    let _ = keep_clear(mesh, &mut r, tool, opts, warnings);
     route(mesh, &r, tool, opts, warnings)
+}
+
+/// The gun clearance of `rasters` in concave corners ([`clearance::keep_clearance`] with the
+/// tool's stand-off, the floor and [`CoverOptions::clearance`]); stroke points left out become
+/// a `cavity-too-narrow` warning with their count and area.
+pub fn keep_clear(
+    mesh: &TriMesh,
+    rasters: &mut Vec<PatchRaster>,
+    tool: &ToolParams,
+    opts: &CoverOptions,
+    warnings: &mut Warnings,
+) -> clearance::ClearanceFigures {
+    let fig = clearance::keep_clearance(mesh, rasters, tool.standoff, opts.floor, &opts.clearance);
+    if fig.dropped > 0 {
+        warnings.push(
+            STAGE,
+            "cavity-too-narrow",
+            format!(
+                "{}: {} stroke points (about {:.0} cm²) left out: no spray direction within {:.0}° of the normal keeps the gun {:.0} mm from the part and the table",
+                tool.task,
+                fig.dropped,
+                fig.dropped as f64 * opts.point_spacing * tool.spacing() * 1e4,
+                opts.clearance.max_tilt.to_degrees(),
+                opts.clearance.min_fraction * tool.standoff * 1e3,
+            ),
+        );
+    }
+    fig
 }
 
 /// The raster of every patch of `seg` for `tool` (patches without strokes are left out), in
@@ -340,28 +369,6 @@ pub fn route(
         tool_radius: tool.tool_radius,
         segments: Vec::new(),
     };
-    let mut rasters = rasters.to_vec();
-    let fig = clearance::keep_clearance(
-        mesh,
-        &mut rasters,
-        tool.standoff,
-        opts.floor,
-        &opts.clearance,
-    );
-    if fig.dropped > 0 {
-        warnings.push(
-            STAGE,
-            "cavity-too-narrow",
-            format!(
-                "{}: {} stroke points (about {:.0} cm²) left out: no spray direction within {:.0}° of the normal keeps the gun {:.0} mm from the part and the table",
-                tool.task,
-                fig.dropped,
-                fig.dropped as f64 * opts.point_spacing * tool.spacing() * 1e4,
-                opts.clearance.max_tilt.to_degrees(),
-                opts.clearance.min_fraction * tool.standoff * 1e3,
-            ),
-        );
-    }
     if rasters.is_empty() {
         return path;
     }

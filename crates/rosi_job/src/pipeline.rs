@@ -437,19 +437,13 @@ pub fn plan(
                 .iter()
                 .map(|t| rosi_cover::rasters(&world, &seg, t, &cover_opts))
                 .collect();
-            // Gun clearance in concave corners (route repeats it; nothing is left to do then).
+            // Gun clearance in concave corners (the figures go into the feasibility check).
             let clear: Vec<crate::feasibility::TaskClearance> = r
                 .iter_mut()
                 .zip(&tools)
                 .map(|(r, t)| crate::feasibility::TaskClearance {
                     task: t.task.clone(),
-                    figures: rosi_cover::clearance::keep_clearance(
-                        &world,
-                        r,
-                        t.standoff,
-                        cover_opts.floor,
-                        &cover_opts.clearance,
-                    ),
+                    figures: rosi_cover::keep_clear(&world, r, t, &cover_opts, &mut warnings),
                     stroke_spacing: t.spacing(),
                     point_spacing: cover_opts.point_spacing,
                 })
