@@ -145,7 +145,7 @@ pub struct MotionOptions {
     pub process_zone_mm: u16,
     /// Zone of transit moves (mm, a predefined RAPID zone). Default 10 (`z10`).
     pub transit_zone_mm: u16,
-    /// Rounds of search → verify → ban failing edges. Default 4.
+    /// Rounds of search → verify → ban failing edges (four times as many for split moves). Default 4.
     pub search_rounds: usize,
     /// Targets without a free configuration are tried again with the spray direction tilted
     /// about the aim point, in steps of this angle (rad). Default 10°.
@@ -154,6 +154,21 @@ pub struct MotionOptions {
     pub max_tilt: f64,
     /// Directions of the tilt per step. Default 8.
     pub tilt_azimuths: usize,
+    /// Cost of tilting in the configuration search, seconds of axis motion per radian of a
+    /// target's tilt and per radian (chord) the spray direction turns between two targets:
+    /// tilted targets are chosen only where they save more motion than this (or where nothing
+    /// else is free), and a tilt, once needed, is kept rather than swung to the other side.
+    /// Default 0.5 s/rad.
+    pub tilt_cost: f64,
+    /// Tool-on straight moves that still collide in every configuration the search tried are
+    /// split into pieces of at most this length (m), every new target free to tilt up to
+    /// [`MotionOptions::max_tilt_split`], so that the spray direction can turn along the move
+    /// (e.g. a stroke along the bottom of the far side of a box, where the arm reaching over
+    /// the part only clears it with the gun turned sideways). Default 30 mm; 0 disables.
+    pub split_step: f64,
+    /// Largest tilt of the targets of split moves (rad). Default 60° (the largest tilt of the
+    /// coverage clearance pass).
+    pub max_tilt_split: f64,
     /// Gaps between consecutive segments shorter than this are joined directly (m).
     /// Default 1 mm.
     pub join_gap: f64,
@@ -189,6 +204,9 @@ impl Default for MotionOptions {
             tilt_step: 10f64.to_radians(),
             max_tilt: 20f64.to_radians(),
             tilt_azimuths: 8,
+            tilt_cost: 0.5,
+            split_step: 0.015,
+            max_tilt_split: 60f64.to_radians(),
             join_gap: 0.001,
             speed_step_percent: 5,
             speed_scale_percent: [25, 400],

@@ -232,7 +232,8 @@ fn build_specs(
 /// The specs again with a detour over the part for every tool-off joint move of `sol` that
 /// collides: up in the world to the clear height (the retract distance above the highest TCP
 /// and surface point of the path) from where it starts, a joint move across, down to its
-/// target. Helper targets with the tool off (approach and retract points, transition lifts —
+/// target; tool-off straight moves that collide back off by the retract distance along the
+/// tool axis at both ends instead. Helper targets with the tool off (approach and retract points, transition lifts —
 /// not points of the path) that are unreachable are left out. `None` when nothing changes.
 fn detour_specs(
     specs: &[Spec],
@@ -308,7 +309,32 @@ fn detour_specs(
             && sol.edges[r]
                 .as_ref()
                 .is_some_and(|e| e.collision && (spec.rung.edge == EdgeKind::Joint || e.as_joint));
-        if let (true, Some(p), Some(start)) = (bad, prev, prev.and_then(|p| sol.chosen[p])) {
+        // A straight tool-off move (a zig-zag link over a bulge) that collides: back off along
+        // the tool axis at both ends instead.
+        let bad_line = !spec.tool_on
+            && !bad
+            && spec.rung.fixed.is_none()
+            && spec.rung.edge == EdgeKind::Linear
+            && sol.edges[r].as_ref().is_some_and(|e| e.collision);
+        if let (true, Some(p), Some(start)) = (bad_line, prev, prev.and_then(|p| sol.chosen[p])) {
+            if specs[p].rung.fixed.is_none() {
+                out.push(transit(
+                    lifted(&start.pose, opts.retract),
+                    EdgeKind::Linear,
+                    spec.segment,
+                ));
+            }
+            out.push(transit(
+                lifted(&spec.rung.frame, opts.retract),
+                EdgeKind::Linear,
+                spec.segment,
+            ));
+            let mut down = *spec;
+            down.rung.joint_fallback = true;
+            down.speed = SpeedRef::Transit;
+            out.push(down);
+            changed = true;
+        } else if let (true, Some(p), Some(start)) = (bad, prev, prev.and_then(|p| sol.chosen[p])) {
             let lift = |f: &Pose| up(f).translation.vector.z - f.translation.vector.z > 1e-3;
             if specs[p].rung.fixed.is_none() && lift(&start.pose) {
                 out.push(transit(up(&start.pose), EdgeKind::Linear, spec.segment));
@@ -335,6 +361,61 @@ fn detour_specs(
 }
 
 /// Moves of a solution that are unreachable, collide or jump.
+/// The specs again with every tool-on straight move of `sol` that collides split into pieces
+/// of at most [`MotionOptions::split_step`] (position interpolated, orientation slerped), and
+/// the tilt levels per spec for [`search::solve_widened`]: up to
+/// [`MotionOptions::max_tilt_split`] for the new targets and both ends of a split move.
+/// `None` when no move is split.
+fn split_specs(
+    specs: &[Spec],
+    sol: &search::Solution,
+    opts: &MotionOptions,
+) -> Option<(Vec<Spec>, Vec<u8>)> {
+    if !(opts.split_step > 0.0 && opts.tilt_step > 0.0) {
+        return None;
+    }
+    let levels = u8::try_from((opts.max_tilt_split / opts.tilt_step + 1e-9).floor() as i64)
+        .unwrap_or(u8::MAX)
+        .max(1);
+    let mut out: Vec<Spec> = Vec::with_capacity(specs.len());
+    let mut widen: Vec<u8> = Vec::with_capacity(specs.len());
+    let mut any = false;
+    for (r, spec) in specs.iter().enumerate() {
+        let colliding = sol.edges[r].as_ref().is_some_and(|e| e.collision);
+        let splittable = r > 0
+            && colliding
+            && spec.tool_on
+            && spec.rung.edge == EdgeKind::Linear
+            && spec.rung.fixed.is_none()
+            && specs[r - 1].rung.fixed.is_none();
+        if splittable {
+            let a = specs[r - 1].rung.frame;
+            let b = spec.rung.frame;
+            let len = (b.translation.vector - a.translation.vector).norm();
+            let k = (len / opts.split_step).ceil().max(2.0) as usize;
+            if let Some(w) = widen.last_mut() {
+                *w = levels;
+            }
+            for i in 1..k {
+                let t = i as f64 / k as f64;
+                let frame = Pose::from_parts(
+                    Translation3::from(a.translation.vector.lerp(&b.translation.vector, t)),
+                    a.rotation.slerp(&b.rotation, t),
+                );
+                out.push(Spec {
+                    rung: Rung { frame, ..spec.rung },
+                    ..*spec
+                });
+                widen.push(levels);
+            }
+            any = true;
+        }
+        out.push(*spec);
+        widen.push(if splittable { levels } else { 0 });
+    }
+    any.then_some((out, widen))
+}
+
 fn faults(sol: &search::Solution) -> usize {
     let bad_edges = sol
         .edges
@@ -413,14 +494,14 @@ pub fn plan_robot(
         None => (specs, sol),
     };
     // Moves that still collide: their end targets get tilted alternatives (kept when better).
-    let mut widen = vec![false; specs.len()];
+    let mut widen = vec![0u8; specs.len()];
     for (r, e) in sol.edges.iter().enumerate() {
         if e.as_ref().is_some_and(|e| e.collision) {
-            widen[r] = true;
-            widen[r.saturating_sub(1)] = true;
+            widen[r] = 1;
+            widen[r.saturating_sub(1)] = 1;
         }
     }
-    let sol = if widen.iter().any(|&w| w) {
+    let sol = if widen.iter().any(|&w| w > 0) {
         let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
         let sol2 = search::solve_widened(&ctx, &rungs, coll, opts, &widen);
         if faults(&sol2) < faults(&sol) {
@@ -430,6 +511,19 @@ pub fn plan_robot(
         }
     } else {
         sol
+    };
+    // Tool-on straight moves that still collide: split, with the spray free to turn along them.
+    let (specs, sol) = match split_specs(&specs, &sol, opts) {
+        Some((split, widen)) => {
+            let rungs: Vec<Rung> = split.iter().map(|s| s.rung).collect();
+            let sol2 = search::solve_widened(&ctx, &rungs, coll, opts, &widen);
+            if faults(&sol2) < faults(&sol) {
+                (split, sol2)
+            } else {
+                (specs, sol)
+            }
+        }
+        None => (specs, sol),
     };
     if let Some(reason) = sol.reasons.first().cloned().flatten() {
         return Err(MotionError::Home {

@@ -84,6 +84,8 @@ pub struct Node {
     /// The TCP frame of this node in the world (the rung's frame turned by `angle`, and
     /// tilted about the aim point where the untilted frame had no free configuration).
     pub pose: Pose,
+    /// The tilt of the spray direction from the rung's frame (rad; 0 when untilted).
+    pub tilt: f64,
 }
 
 /// Result of interpolating one chosen edge.
@@ -142,14 +144,24 @@ fn build_nodes(
     rungs: &[Rung],
     coll: &dyn CollisionCheck,
     opts: &MotionOptions,
-    widen: &[bool],
+    widen: &[u8],
 ) -> Vec<(Vec<Node>, Option<String>)> {
     let angles = free_angles(opts);
+    let all_tilts = tilts_up_to(opts, opts.max_tilt.max(opts.max_tilt_split));
+    let step_levels = |max: f64| {
+        if opts.tilt_step > 0.0 {
+            (max / opts.tilt_step + 1e-9).floor() as usize
+        } else {
+            0
+        }
+    };
+    let base_levels = step_levels(opts.max_tilt);
+    let split_levels = step_levels(opts.max_tilt_split);
     rungs
         .par_iter()
         .enumerate()
         .map(|(ri, rung)| {
-            let widened = widen.get(ri).copied().unwrap_or(false);
+            let widened = usize::from(widen.get(ri).copied().unwrap_or(0));
             if let Some(j) = rung.fixed {
                 let ok = coll.pose_free(ctx.index, &j);
                 let node = Node {
@@ -157,6 +169,7 @@ fn build_nodes(
                     conf: ctx.model.confdata(&j),
                     angle: 0.0,
                     pose: ctx.tcp(&j),
+                    tilt: 0.0,
                 };
                 return if ok {
                     (vec![node], None)
@@ -175,19 +188,24 @@ fn build_nodes(
             let mut colliding = 0usize;
             let mut hits: std::collections::BTreeMap<String, usize> = Default::default();
             // The frame as planned first; tilted ones only where it has no free node.
-            let frames = std::iter::once(rung.frame).chain(
-                tilts(opts)
-                    .into_iter()
-                    .map(|(az, t)| tilted(&rung.frame, ctx.pivot, az, t)),
+            let levels = if widened > base_levels {
+                widened.min(split_levels.max(base_levels))
+            } else {
+                base_levels
+            };
+            let frames = std::iter::once((rung.frame, 0.0)).chain(
+                all_tilts
+                    .iter()
+                    .map(|&(az, t)| (tilted(&rung.frame, ctx.pivot, az, t), t)),
             );
-            for (fi, base) in frames.enumerate() {
+            for (fi, (base, tilt)) in frames.enumerate() {
                 // A tilt only when the smaller ones (every direction) found nothing.
-                // (A widened rung also gets the first tilt level next to its own nodes.)
+                // (A widened rung also gets its first `widen[r]` tilt levels next to its own
+                // nodes.)
                 let az = opts.tilt_azimuths.max(1);
-                if fi > 0
-                    && (fi - 1) % az == 0
-                    && !nodes.is_empty()
-                    && !(widened && (fi - 1) / az == 0)
+                let level = if fi == 0 { 0 } else { (fi - 1) / az + 1 };
+                if level > levels
+                    || (fi > 0 && (fi - 1) % az == 0 && !nodes.is_empty() && level > widened)
                 {
                     break;
                 }
@@ -202,6 +220,7 @@ fn build_nodes(
                                         conf: s.conf,
                                         angle: a,
                                         pose: f,
+                                        tilt,
                                     });
                                 } else {
                                     colliding += 1;
@@ -295,6 +314,11 @@ fn dp(
         let cur = &nodes[r].0;
         let edge = rungs[r].edge;
         let fallback = rungs[r].joint_fallback && edge == EdgeKind::Linear;
+        // Spray directions, for the cost of turning the spray between tilted targets.
+        let z_of = |v: &[Node]| -> Vec<Vector3> {
+            v.iter().map(|n| n.pose.rotation * Vector3::z()).collect()
+        };
+        let (z_prev, z_cur) = (z_of(prev), z_of(cur));
         let row = |allow_infeasible: bool| -> Vec<(f64, u32)> {
             cur.par_iter()
                 .enumerate()
@@ -304,7 +328,8 @@ fn dp(
                         if !cost[mi].is_finite() {
                             continue;
                         }
-                        let mut c = edge_cost(inv_speed, &m.joints, &n.joints);
+                        let mut c = edge_cost(inv_speed, &m.joints, &n.joints)
+                            + opts.tilt_cost * (n.tilt + (z_cur[ni] - z_prev[mi]).norm());
                         let linear_ok = linear_feasible(m, n, opts);
                         if !linear_ok && fallback {
                             c += FALLBACK_PENALTY;
@@ -495,11 +520,16 @@ fn node_pose(rung: &Rung, node: &Node, ctx: &RobotContext<'_>) -> Pose {
 /// [`MotionOptions::max_tilt`], [`MotionOptions::tilt_azimuths`] directions each.
 #[must_use]
 pub fn tilts(opts: &MotionOptions) -> Vec<(f64, f64)> {
+    tilts_up_to(opts, opts.max_tilt)
+}
+
+/// [`tilts`] up to `max` instead of [`MotionOptions::max_tilt`].
+fn tilts_up_to(opts: &MotionOptions, max: f64) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
-    if !(opts.tilt_step > 0.0 && opts.max_tilt > 0.0) || opts.tilt_azimuths == 0 {
+    if !(opts.tilt_step > 0.0 && max > 0.0) || opts.tilt_azimuths == 0 {
         return out;
     }
-    let n = (opts.max_tilt / opts.tilt_step + 1e-9).floor() as usize;
+    let n = (max / opts.tilt_step + 1e-9).floor() as usize;
     for k in 1..=n {
         for i in 0..opts.tilt_azimuths {
             let az = std::f64::consts::TAU * i as f64 / opts.tilt_azimuths as f64;
@@ -534,16 +564,17 @@ pub fn solve(
     solve_widened(ctx, rungs, coll, opts, &[])
 }
 
-/// [`solve`] where the rungs flagged in `widen` also get the targets tilted by one
-/// [`MotionOptions::tilt_step`] as nodes, next to their own (for targets whose motions collide
-/// in every configuration of the untilted frame).
+/// [`solve`] where rung `r` also gets the targets tilted by up to `widen[r]` ×
+/// [`MotionOptions::tilt_step`] as nodes, next to its own (for targets whose motions collide
+/// in every configuration of the untilted frame). Beyond [`MotionOptions::max_tilt`] up to
+/// [`MotionOptions::max_tilt_split`].
 #[must_use]
 pub fn solve_widened(
     ctx: &RobotContext<'_>,
     rungs: &[Rung],
     coll: &dyn CollisionCheck,
     opts: &MotionOptions,
-    widen: &[bool],
+    widen: &[u8],
 ) -> Solution {
     let nodes = build_nodes(ctx, rungs, coll, opts, widen);
     let inv_speed: [f64; 6] = std::array::from_fn(|i| 1.0 / ctx.model.max_axis_speeds()[i]);
@@ -553,7 +584,18 @@ pub fn solve_widened(
         .filter(|&r| !nodes[r].0.is_empty())
         .collect();
     let mut chosen = dp(&nodes, rungs, &inv_speed, &banned, opts);
-    for round in 0..opts.search_rounds.max(1) {
+    // Split moves have many more nodes and failing edges: four times the rounds.
+    let base_levels = if opts.tilt_step > 0.0 {
+        (opts.max_tilt / opts.tilt_step + 1e-9).floor() as usize
+    } else {
+        0
+    };
+    let rounds = if widen.iter().any(|&w| usize::from(w) > base_levels) {
+        4 * opts.search_rounds.max(1)
+    } else {
+        opts.search_rounds.max(1)
+    };
+    for round in 0..rounds {
         // Edges of the chosen path, checked in parallel (collected in order).
         let pairs: Vec<(usize, usize, u32, u32)> = live
             .windows(2)
@@ -598,7 +640,7 @@ pub fn solve_widened(
                 }
             }
         }
-        if !failed || round + 1 == opts.search_rounds.max(1) {
+        if !failed || round + 1 == rounds {
             break;
         }
         chosen = dp(&nodes, rungs, &inv_speed, &banned, opts);

@@ -264,3 +264,174 @@ fn blocked_targets_are_reached_tilted_about_the_aim_point() {
     }
     assert!(tilted > 0);
 }
+
+/// Forbids every pose whose tool z is within 15° of straight down while the point 150 mm
+/// ahead of the TCP (the aim point at the stand-off) is within 50 mm of y = 0 on the plane
+/// z = 0.85 m (a band across the middle of a stroke along y).
+struct NoVerticalMiddle<'a>(&'a Project);
+
+impl rosi_motion::CollisionCheck for NoVerticalMiddle<'_> {
+    fn pose_free(&self, robot: usize, j: &Joints) -> bool {
+        let setup = &self.0.robots[robot];
+        let m = RobotModel::from_id(setup.model);
+        let tcp = m.forward_world(&setup.base, j, &setup.tool.tcp);
+        let z = tcp.rotation * Vector3::z();
+        let aim = tcp.translation.vector + z * 0.15;
+        let in_band = aim.y.abs() <= 0.05 && (aim.z - 0.85).abs() < 0.01 && aim.x.abs() < 0.01;
+        !in_band || z.dot(&-Vector3::z()) < 15f64.to_radians().cos()
+    }
+}
+
+#[test]
+fn colliding_strokes_are_split_and_turn_the_spray_along_them() {
+    let project = Project::default();
+    // One straight stroke along y over the table, spray straight down: reduced to a single
+    // move whose middle is blocked for every untilted (and 10°-tilted) configuration.
+    let pt = |y: f64| {
+        let s = Point3::new(0.0, y, 0.85);
+        PathPoint {
+            tcp: s + Vector3::z() * 0.15,
+            dir: -Vector3::z(),
+            surface: s,
+            on_part: true,
+        }
+    };
+    let path = TaskPath {
+        task: "T_ROB1".into(),
+        standoff: 0.15,
+        speed: 0.2,
+        tool_radius: 0.05,
+        segments: vec![PathSegment {
+            kind: SegmentKind::Stroke,
+            patch: None,
+            tool_on: true,
+            points: (0..=30).map(|i| pt(-0.15 + 0.01 * f64::from(i))).collect(),
+        }],
+    };
+    let check = NoVerticalMiddle(&project);
+    // Coarser free rotations and tilt directions than the defaults keep the test quick
+    // (this predicate leaves almost every tilted node free).
+    let opts = MotionOptions {
+        free_angle_step: 60f64.to_radians(),
+        tilt_azimuths: 4,
+        ..MotionOptions::default()
+    };
+    let plan = plan_robot(&project, 0, &path, &check, &opts).unwrap();
+    assert_eq!(
+        plan.colliding,
+        0,
+        "{:?}",
+        plan.moves.iter().find(|m| !m.collision_free)
+    );
+    assert!(plan.unreachable.is_empty());
+    let on: Vec<_> = plan.moves.iter().filter(|m| m.tool_on).collect();
+    assert!(
+        on.len() > 2,
+        "the stroke was not split: {} tool-on moves",
+        on.len()
+    );
+    let mut tilted = 0;
+    for m in &on {
+        let f = m.target.pose;
+        let z = f.rotation * Vector3::z();
+        // The aim point stays on the stroke.
+        let aim = f.translation.vector + z * 0.15;
+        assert!(
+            aim.x.abs() < 1e-6 && (aim.z - 0.85).abs() < 1e-6,
+            "aim {aim:?}"
+        );
+        if aim.y.abs() <= 0.05 {
+            assert!(
+                z.dot(&-Vector3::z()) < 15f64.to_radians().cos(),
+                "untilted in the band"
+            );
+            tilted += 1;
+        }
+    }
+    assert!(tilted > 0);
+    // Without splitting the same stroke collides.
+    let no_split = MotionOptions {
+        split_step: 0.0,
+        ..opts
+    };
+    let plan = plan_robot(&project, 0, &path, &check, &no_split).unwrap();
+    assert!(plan.colliding > 0);
+}
+
+/// Forbids every pose whose TCP is within 20 mm of `(0.1, 0, 1.0)` m.
+struct Ball<'a>(&'a Project);
+
+impl rosi_motion::CollisionCheck for Ball<'_> {
+    fn pose_free(&self, robot: usize, j: &Joints) -> bool {
+        let setup = &self.0.robots[robot];
+        let m = RobotModel::from_id(setup.model);
+        let tcp = m.forward_world(&setup.base, j, &setup.tool.tcp);
+        (tcp.translation.vector - Vector3::new(0.1, 0.0, 1.0)).norm() > 0.02
+    }
+}
+
+#[test]
+fn colliding_links_back_off_along_the_tool_axis() {
+    // Regression: straight tool-off links (zig-zag links over a bulge) that collided were
+    // kept colliding; only joint moves got a detour.
+    let project = Project::default();
+    let pt = |x: f64, y: f64| {
+        let s = Point3::new(x, y, 0.85);
+        PathPoint {
+            tcp: s + Vector3::z() * 0.15,
+            dir: -Vector3::z(),
+            surface: s,
+            on_part: true,
+        }
+    };
+    let seg = |kind, tool_on, points: Vec<PathPoint>| PathSegment {
+        kind,
+        patch: None,
+        tool_on,
+        points,
+    };
+    let path = TaskPath {
+        task: "T_ROB1".into(),
+        standoff: 0.15,
+        speed: 0.2,
+        tool_radius: 0.05,
+        segments: vec![
+            seg(
+                SegmentKind::Stroke,
+                true,
+                vec![pt(-0.1, -0.05), pt(0.1, -0.05)],
+            ),
+            // The link crosses the forbidden ball at its middle.
+            seg(
+                SegmentKind::Link,
+                false,
+                vec![pt(0.1, -0.05), pt(0.1, 0.05)],
+            ),
+            seg(
+                SegmentKind::Stroke,
+                true,
+                vec![pt(0.1, 0.05), pt(-0.1, 0.05)],
+            ),
+        ],
+    };
+    let plan = plan_robot(
+        &project,
+        0,
+        &path,
+        &Ball(&project),
+        &MotionOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(
+        plan.colliding,
+        0,
+        "{:?}",
+        plan.moves.iter().find(|m| !m.collision_free)
+    );
+    assert!(plan.unreachable.is_empty());
+    // The crossing happens backed off: a tool-off target 100 mm above the link's end.
+    assert!(plan.moves.iter().any(|m| !m.tool_on
+        && (m.target.pose.translation.vector - Vector3::new(0.1, 0.05, 1.1)).norm() < 1e-6));
+    // Both strokes are still there, with the gun on.
+    assert_eq!(plan.moves.iter().filter(|m| m.tool_on).count(), 2);
+}
