@@ -15,6 +15,44 @@ fn demo_paths(p: &Project) -> Vec<TaskPath> {
         .collect()
 }
 
+/// A path point with the spray straight down onto `(x, y, z)` from the 150 mm stand-off.
+fn down_point(x: f64, y: f64, z: f64) -> PathPoint {
+    let s = Point3::new(x, y, z);
+    PathPoint {
+        tcp: s + Vector3::z() * 0.15,
+        dir: -Vector3::z(),
+        surface: s,
+        on_part: true,
+    }
+}
+
+/// A T_ROB1 path of these segments (stand-off 150 mm, 200 mm/s, tool radius 50 mm).
+fn rob1_path(segments: Vec<PathSegment>) -> TaskPath {
+    TaskPath {
+        task: "T_ROB1".into(),
+        standoff: 0.15,
+        speed: 0.2,
+        tool_radius: 0.05,
+        segments,
+    }
+}
+
+/// One tool-on stroke through `points`.
+fn stroke(points: Vec<PathPoint>) -> PathSegment {
+    PathSegment {
+        kind: SegmentKind::Stroke,
+        patch: None,
+        tool_on: true,
+        points,
+    }
+}
+
+/// The TCP of robot `robot` of `project` at `j`, in the world.
+fn tcp_of(project: &Project, robot: usize, j: &Joints) -> rosi_core::math::Pose {
+    let setup = &project.robots[robot];
+    RobotModel::from_id(setup.model).forward_world(&setup.base, j, &setup.tool.tcp)
+}
+
 #[test]
 fn demonstrator_is_fully_reachable_and_consistent() {
     let project = Project::default();
@@ -75,28 +113,12 @@ fn planning_is_deterministic() {
 }
 
 fn far_stroke() -> TaskPath {
-    let pt = |x: f64| {
-        let s = Point3::new(x, 0.0, 0.85);
-        PathPoint {
-            tcp: s + Vector3::z() * 0.15,
-            dir: -Vector3::z(),
-            surface: s,
-            on_part: true,
-        }
-    };
-    TaskPath {
-        task: "T_ROB1".into(),
-        standoff: 0.15,
-        speed: 0.2,
-        tool_radius: 0.05,
-        segments: vec![PathSegment {
-            kind: SegmentKind::Stroke,
-            patch: None,
-            tool_on: true,
-            // From the table centre out to 3.5 m beyond the base of robot 1's far side.
-            points: (0..=40).map(|i| pt(-0.2 + 0.1 * f64::from(i))).collect(),
-        }],
-    }
+    // From the table centre out to 3.5 m beyond the base of robot 1's far side.
+    rob1_path(vec![stroke(
+        (0..=40)
+            .map(|i| down_point(-0.2 + 0.1 * f64::from(i), 0.0, 0.85))
+            .collect(),
+    )])
 }
 
 #[test]
@@ -177,27 +199,11 @@ impl rosi_motion::CollisionCheck for Wall {
 fn colliding_targets_name_what_they_hit() {
     // The stroke lies 90° to the side of the robot: every configuration needs axis 1 near ±90°.
     let project = Project::default();
-    let pt = |y: f64| {
-        let s = Point3::new(-1.4, y, 0.9);
-        PathPoint {
-            tcp: s + Vector3::z() * 0.15,
-            dir: -Vector3::z(),
-            surface: s,
-            on_part: true,
-        }
-    };
-    let path = TaskPath {
-        task: "T_ROB1".into(),
-        standoff: 0.15,
-        speed: 0.2,
-        tool_radius: 0.05,
-        segments: vec![PathSegment {
-            kind: SegmentKind::Stroke,
-            patch: None,
-            tool_on: true,
-            points: (0..=10).map(|i| pt(1.0 + 0.01 * f64::from(i))).collect(),
-        }],
-    };
+    let path = rob1_path(vec![stroke(
+        (0..=10)
+            .map(|i| down_point(-1.4, 1.0 + 0.01 * f64::from(i), 0.9))
+            .collect(),
+    )]);
     let plan = plan_robot(&project, 0, &path, &Wall, &MotionOptions::default()).unwrap();
     assert!(!plan.unreachable.is_empty());
     for u in &plan.unreachable {
@@ -215,9 +221,7 @@ struct NoVertical<'a>(&'a Project);
 
 impl rosi_motion::CollisionCheck for NoVertical<'_> {
     fn pose_free(&self, robot: usize, j: &Joints) -> bool {
-        let setup = &self.0.robots[robot];
-        let m = RobotModel::from_id(setup.model);
-        let tcp = m.forward_world(&setup.base, j, &setup.tool.tcp);
+        let tcp = tcp_of(self.0, robot, j);
         let z = tcp.rotation * Vector3::z();
         z.dot(&-Vector3::z()) < 5f64.to_radians().cos()
     }
@@ -272,9 +276,7 @@ struct NoVerticalMiddle<'a>(&'a Project);
 
 impl rosi_motion::CollisionCheck for NoVerticalMiddle<'_> {
     fn pose_free(&self, robot: usize, j: &Joints) -> bool {
-        let setup = &self.0.robots[robot];
-        let m = RobotModel::from_id(setup.model);
-        let tcp = m.forward_world(&setup.base, j, &setup.tool.tcp);
+        let tcp = tcp_of(self.0, robot, j);
         let z = tcp.rotation * Vector3::z();
         let aim = tcp.translation.vector + z * 0.15;
         let in_band = aim.y.abs() <= 0.05 && (aim.z - 0.85).abs() < 0.01 && aim.x.abs() < 0.01;
@@ -287,27 +289,11 @@ fn colliding_strokes_are_split_and_turn_the_spray_along_them() {
     let project = Project::default();
     // One straight stroke along y over the table, spray straight down: reduced to a single
     // move whose middle is blocked for every untilted (and 10°-tilted) configuration.
-    let pt = |y: f64| {
-        let s = Point3::new(0.0, y, 0.85);
-        PathPoint {
-            tcp: s + Vector3::z() * 0.15,
-            dir: -Vector3::z(),
-            surface: s,
-            on_part: true,
-        }
-    };
-    let path = TaskPath {
-        task: "T_ROB1".into(),
-        standoff: 0.15,
-        speed: 0.2,
-        tool_radius: 0.05,
-        segments: vec![PathSegment {
-            kind: SegmentKind::Stroke,
-            patch: None,
-            tool_on: true,
-            points: (0..=30).map(|i| pt(-0.15 + 0.01 * f64::from(i))).collect(),
-        }],
-    };
+    let path = rob1_path(vec![stroke(
+        (0..=30)
+            .map(|i| down_point(0.0, -0.15 + 0.01 * f64::from(i), 0.85))
+            .collect(),
+    )]);
     let check = NoVerticalMiddle(&project);
     // Coarser free rotations and tilt directions than the defaults keep the test quick
     // (this predicate leaves almost every tilted node free).
@@ -363,9 +349,7 @@ struct Ball<'a>(&'a Project);
 
 impl rosi_motion::CollisionCheck for Ball<'_> {
     fn pose_free(&self, robot: usize, j: &Joints) -> bool {
-        let setup = &self.0.robots[robot];
-        let m = RobotModel::from_id(setup.model);
-        let tcp = m.forward_world(&setup.base, j, &setup.tool.tcp);
+        let tcp = tcp_of(self.0, robot, j);
         (tcp.translation.vector - Vector3::new(0.1, 0.0, 1.0)).norm() > 0.02
     }
 }
@@ -375,45 +359,18 @@ fn colliding_links_back_off_along_the_tool_axis() {
     // Regression: straight tool-off links (zig-zag links over a bulge) that collided were
     // kept colliding; only joint moves got a detour.
     let project = Project::default();
-    let pt = |x: f64, y: f64| {
-        let s = Point3::new(x, y, 0.85);
-        PathPoint {
-            tcp: s + Vector3::z() * 0.15,
-            dir: -Vector3::z(),
-            surface: s,
-            on_part: true,
-        }
-    };
-    let seg = |kind, tool_on, points: Vec<PathPoint>| PathSegment {
-        kind,
-        patch: None,
-        tool_on,
-        points,
-    };
-    let path = TaskPath {
-        task: "T_ROB1".into(),
-        standoff: 0.15,
-        speed: 0.2,
-        tool_radius: 0.05,
-        segments: vec![
-            seg(
-                SegmentKind::Stroke,
-                true,
-                vec![pt(-0.1, -0.05), pt(0.1, -0.05)],
-            ),
-            // The link crosses the forbidden ball at its middle.
-            seg(
-                SegmentKind::Link,
-                false,
-                vec![pt(0.1, -0.05), pt(0.1, 0.05)],
-            ),
-            seg(
-                SegmentKind::Stroke,
-                true,
-                vec![pt(0.1, 0.05), pt(-0.1, 0.05)],
-            ),
-        ],
-    };
+    let pt = |x: f64, y: f64| down_point(x, y, 0.85);
+    let path = rob1_path(vec![
+        stroke(vec![pt(-0.1, -0.05), pt(0.1, -0.05)]),
+        // The link crosses the forbidden ball at its middle.
+        PathSegment {
+            kind: SegmentKind::Link,
+            patch: None,
+            tool_on: false,
+            points: vec![pt(0.1, -0.05), pt(0.1, 0.05)],
+        },
+        stroke(vec![pt(0.1, 0.05), pt(-0.1, 0.05)]),
+    ]);
     let plan = plan_robot(
         &project,
         0,
