@@ -254,20 +254,55 @@ const CHUNK: usize = 16;
 impl EventChunk {
     /// Whether a point may lie inside the cone (half-angle `half_angle`, range `z_max`) of any
     /// event of the chunk (conservative).
-    #[inline]
+    #[cfg(test)]
     fn may_reach(&self, p: &Point3, half_angle: f64, z_max: f64) -> bool {
-        let w = p - self.centre;
+        self.cone(half_angle).may_reach(self, p, z_max)
+    }
+
+    /// The chunk's cone bound for sources of half-angle `half_angle`.
+    fn cone(&self, half_angle: f64) -> ChunkCone {
+        let a = (half_angle + self.spread).min(std::f64::consts::PI);
+        ChunkCone {
+            cos_a: a.cos(),
+            sin_a: a.sin(),
+            wide: a >= std::f64::consts::FRAC_PI_2,
+        }
+    }
+}
+
+/// The angle bound `a = half_angle + spread` of a chunk as its cosine and sine, so that the
+/// culling test needs no trigonometric calls: a point at distance `d` from the chunk's centre
+/// and angle `θ` from its axis may be reached when `θ ≤ a + asin(radius/d)`.
+#[derive(Clone, Copy, Debug)]
+struct ChunkCone {
+    cos_a: f64,
+    sin_a: f64,
+    wide: bool,
+}
+
+impl ChunkCone {
+    #[inline]
+    fn may_reach(&self, c: &EventChunk, p: &Point3, z_max: f64) -> bool {
+        let w = p - c.centre;
         let d2 = w.norm_squared();
-        if d2 <= self.radius * self.radius {
+        let r2 = c.radius * c.radius;
+        if d2 <= r2 {
             return true;
         }
-        let d = d2.sqrt();
-        let z = w.dot(&self.axis);
-        if z > z_max + self.radius {
+        let z = w.dot(&c.axis);
+        if z > z_max + c.radius {
             return false;
         }
-        let ang = (z / d).clamp(-1.0, 1.0).acos();
-        ang <= half_angle + self.spread + (self.radius / d).asin()
+        let d = d2.sqrt();
+        // β = asin(ρ), ρ = radius/d < 1; a + β ≥ π (every direction) only when a ≥ π/2 and
+        // ρ ≥ sin a.
+        let rho = c.radius / d;
+        if self.wide && rho >= self.sin_a {
+            return true;
+        }
+        // θ ≤ a + β ⟺ cos θ ≥ cos(a + β) (both in [0, π]).
+        let cos_ab = self.cos_a * (1.0 - rho * rho).sqrt() - self.sin_a * rho;
+        z >= cos_ab * d
     }
 }
 
@@ -423,6 +458,7 @@ pub fn simulate_events(
     let half_angle = (source.footprint.support_radius() / source.standoff).atan();
     let z_max = source.max_range * source.standoff;
     let chunks = event_chunks(events);
+    let cones: Vec<ChunkCone> = chunks.iter().map(|c| c.cone(half_angle)).collect();
     let values: Vec<f64> = (0..smp.len())
         .into_par_iter()
         .with_min_len(64)
@@ -434,8 +470,8 @@ pub fn simulate_events(
             let mut acc = 0.0;
             // The gun position of the last visibility test and its answer.
             let mut tested: Option<(Point3, bool)> = None;
-            for c in &chunks {
-                if !c.may_reach(p, half_angle, z_max) {
+            for (c, cone) in chunks.iter().zip(&cones) {
+                if !cone.may_reach(c, p, z_max) {
                     continue;
                 }
                 for e in &events[c.range.clone()] {
@@ -473,5 +509,82 @@ pub fn simulate_events(
         emitted: on_time * source.strength,
         landed,
         substeps: events.len(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic stream of numbers in [-1, 1).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+
+        fn vec(&mut self) -> Vector3 {
+            Vector3::new(self.next(), self.next(), self.next())
+        }
+    }
+
+    #[test]
+    fn chunk_culling_is_conservative_and_matches_the_angle_form() {
+        let mut rng = Lcg(7);
+        let (half_angle, z_max) = (0.4, 0.3);
+        let mut reached = 0;
+        for _ in 0..200 {
+            let base = Point3::from(rng.vec() * 0.2);
+            let axis = (Vector3::new(0.0, 0.0, -1.0) + rng.vec() * 0.6)
+                .try_normalize(1e-9)
+                .unwrap_or_else(|| -Vector3::z());
+            let events: Vec<GunEvent> = (0..CHUNK)
+                .map(|k| {
+                    let dir = (axis + rng.vec() * 0.2).try_normalize(1e-9).unwrap_or(axis);
+                    let across = any_perpendicular(&dir);
+                    GunEvent {
+                        state: GunState {
+                            pos: base + Vector3::x() * 0.01 * k as f64 + rng.vec() * 0.02,
+                            dir,
+                            across,
+                            along: dir.cross(&across),
+                        },
+                        dt: 0.01,
+                    }
+                })
+                .collect();
+            let c = &event_chunks(&events)[0];
+            for _ in 0..200 {
+                let p = base + rng.vec() * 0.5;
+                let fast = c.may_reach(&p, half_angle, z_max);
+                // Some event's cone holds the point: the chunk must not be culled.
+                let exact = events.iter().any(|e| {
+                    let w = p - e.state.pos;
+                    let z = w.dot(&e.state.dir);
+                    z > 0.0 && z <= z_max && (z / w.norm()).acos() <= half_angle
+                });
+                assert!(!exact || fast, "culled a reached point {p:?}");
+                reached += usize::from(exact);
+                // The trigonometric form of the same bound.
+                let w = p - c.centre;
+                let d = w.norm();
+                if d > c.radius + 1e-9 && w.dot(&c.axis) <= z_max + c.radius {
+                    let ang = (w.dot(&c.axis) / d).clamp(-1.0, 1.0).acos();
+                    let bound = half_angle + c.spread + (c.radius / d).asin();
+                    if (ang - bound).abs() > 1e-9 {
+                        assert_eq!(fast, ang <= bound, "{p:?}: {ang} vs {bound}");
+                    }
+                }
+            }
+        }
+        assert!(
+            reached > 100,
+            "too few reached points to mean anything: {reached}"
+        );
     }
 }

@@ -91,11 +91,62 @@ pub fn raster_cv(
     edge_offset: f64,
     samples: usize,
 ) -> (f64, f64) {
+    raster_cv_by(
+        &|x| fp.cross_profile(x),
+        fp.support_radius(),
+        width,
+        strokes,
+        edge_offset,
+        samples,
+    )
+}
+
+/// The cross profile tabulated over `[0, r]` (it is even), linearly interpolated: the search of
+/// [`tune_raster`] evaluates it millions of times.
+struct ProfileTable {
+    h: f64,
+    values: Vec<f64>,
+}
+
+impl ProfileTable {
+    const INTERVALS: usize = 8192;
+
+    fn new(fp: &Footprint) -> Self {
+        let r = fp.support_radius();
+        let h = r / Self::INTERVALS as f64;
+        let values = (0..=Self::INTERVALS)
+            .map(|i| fp.cross_profile(i as f64 * h))
+            .collect();
+        Self { h, values }
+    }
+
+    fn at(&self, x: f64) -> f64 {
+        let t = x.abs() / self.h;
+        let i = t.floor() as usize;
+        if i >= Self::INTERVALS {
+            return if i == Self::INTERVALS {
+                self.values[i]
+            } else {
+                0.0
+            };
+        }
+        let f = t - i as f64;
+        self.values[i] * (1.0 - f) + self.values[i + 1] * f
+    }
+}
+
+fn raster_cv_by(
+    profile: &dyn Fn(f64) -> f64,
+    r: f64,
+    width: f64,
+    strokes: usize,
+    edge_offset: f64,
+    samples: usize,
+) -> (f64, f64) {
     let n = strokes.max(1);
     let m = samples.max(2);
     let span = width + 2.0 * edge_offset;
     let s = if n > 1 { span / (n - 1) as f64 } else { 0.0 };
-    let r = fp.support_radius();
     let mut vals = Vec::with_capacity(m);
     for i in 0..m {
         let x = (i as f64 + 0.5) / m as f64 * width;
@@ -103,7 +154,7 @@ pub fn raster_cv(
         for k in 0..n {
             let c = -edge_offset + k as f64 * s;
             if (x - c).abs() < r {
-                v += fp.cross_profile(x - c);
+                v += profile(x - c);
             }
         }
         vals.push(v);
@@ -171,6 +222,10 @@ pub fn tune_raster(
     let original = layout(fp, w, n_orig, -r / 2.0, m);
 
     let mut best = plain;
+    // The search on the tabulated profile; the layouts reported use the closed form.
+    let table = ProfileTable::new(fp);
+    let rs = fp.support_radius();
+    let cv_at = |n: usize, e: f64| raster_cv_by(&|x| table.at(x), rs, w, n, e, m).0;
     for n in 2..=n_plain {
         // Coarse scan of the edge offset from −s/2 (inside) to e_max, then golden section
         // around the best grid point.
@@ -179,7 +234,7 @@ pub fn tune_raster(
         let at = |i: usize| lo + (e_max - lo) * i as f64 / steps as f64;
         let (mut bi, mut bcv) = (0, f64::INFINITY);
         for i in 0..=steps {
-            let cv = raster_cv(fp, w, n, at(i), m).0;
+            let cv = cv_at(n, at(i));
             if cv < bcv {
                 (bi, bcv) = (i, cv);
             }
@@ -189,25 +244,21 @@ pub fn tune_raster(
         for _ in 0..40 {
             let c = b - g * (b - a);
             let d = a + g * (b - a);
-            if raster_cv(fp, w, n, c, m).0 < raster_cv(fp, w, n, d, m).0 {
+            if cv_at(n, c) < cv_at(n, d) {
                 b = d;
             } else {
                 a = c;
             }
         }
         let cand = layout(fp, w, n, 0.5 * (a + b), m);
-        let cand = if cand.cv <= bcv {
-            cand
-        } else {
-            layout(fp, w, n, at(bi), m)
-        };
+        let coarse = layout(fp, w, n, at(bi), m);
+        let cand = if cand.cv <= coarse.cv { cand } else { coarse };
         if cand.cv < best.cv - 1e-12 {
             best = cand;
         }
     }
 
     // Stroke ends: the along profile's cumulative share up to the edge must reach 1 − deficit.
-    let rs = fp.support_radius();
     let k = 2000;
     let h = 2.0 * rs / f64::from(k);
     let prof: Vec<f64> = (0..k)
@@ -272,6 +323,26 @@ pub fn stroke_layout(t: &rosi_cell::TaskSettings) -> StrokeLayout {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_profile_table_matches_the_closed_form() {
+        for fp in [
+            Footprint::gaussian_for_radius(0.05),
+            Footprint::Beta {
+                radius: 0.05,
+                beta: 2.5,
+            },
+        ] {
+            let t = ProfileTable::new(&fp);
+            let peak = fp.cross_profile(0.0);
+            let r = fp.support_radius();
+            for i in 0..=1000 {
+                let x = -1.1 * r + 2.2 * r * f64::from(i) / 1000.0;
+                let (a, b) = (t.at(x), fp.cross_profile(x));
+                assert!((a - b).abs() < 1e-5 * peak, "{fp:?} x={x}: {a} vs {b}");
+            }
+        }
+    }
 
     #[test]
     fn optimised_beats_plain_and_original_for_the_project_gun() {
