@@ -347,6 +347,92 @@ fn event_chunks(events: &[GunEvent]) -> Vec<EventChunk> {
     out
 }
 
+/// Short tool-on intervals being merged into one event (see [`gun_events`]).
+struct Group {
+    start: Point3,
+    start_dir: Vector3,
+    end: Point3,
+    dt: f64,
+    pos_moment: Vector3,
+    dir_moment: Vector3,
+}
+
+impl Group {
+    fn new(start: Point3, start_dir: Vector3) -> Self {
+        Self {
+            start,
+            start_dir,
+            end: start,
+            dt: 0.0,
+            pos_moment: Vector3::zeros(),
+            dir_moment: Vector3::zeros(),
+        }
+    }
+
+    fn add(
+        &mut self,
+        a: &rosi_core::path::TrajectorySample,
+        b: &rosi_core::path::TrajectorySample,
+        dt: f64,
+        da: &Vector3,
+        db: &Vector3,
+    ) {
+        let mid = (a.tcp.coords + b.tcp.coords) * 0.5;
+        let d = (da + db).try_normalize(1e-12).unwrap_or(*da);
+        self.pos_moment += mid * dt;
+        self.dir_moment += d * dt;
+        self.dt += dt;
+        self.end = b.tcp;
+    }
+
+    fn flush(self, out: &mut Vec<GunEvent>, along_prev: &mut Option<Vector3>) {
+        if self.dt <= 0.0 {
+            return;
+        }
+        let pos = Point3::from(self.pos_moment / self.dt);
+        let d = self
+            .dir_moment
+            .try_normalize(1e-12)
+            .unwrap_or(self.start_dir);
+        push_event(out, along_prev, pos, d, &(self.end - self.start), self.dt);
+    }
+}
+
+/// One event at `pos` with axis `d` travelling along `travel` (its footprint frame: `along`
+/// the travel projected off the axis, or the previous event's when there is none).
+fn push_event(
+    out: &mut Vec<GunEvent>,
+    along_prev: &mut Option<Vector3>,
+    pos: Point3,
+    d: Vector3,
+    travel: &Vector3,
+    dt: f64,
+) {
+    let proj = travel - d * travel.dot(&d);
+    let along = if proj.norm() > 1e-12 {
+        proj / proj.norm()
+    } else {
+        match *along_prev {
+            Some(p) => {
+                let q = p - d * p.dot(&d);
+                q.try_normalize(1e-9)
+                    .unwrap_or_else(|| any_perpendicular(&d))
+            }
+            None => any_perpendicular(&d),
+        }
+    };
+    *along_prev = Some(along);
+    out.push(GunEvent {
+        state: GunState {
+            pos,
+            dir: d,
+            across: d.cross(&along),
+            along,
+        },
+        dt,
+    });
+}
+
 /// Cut the tool-on intervals of `traj` into sub-steps of at most `step` metres of TCP travel
 /// (and of axis sweep at distance `standoff`).
 ///
@@ -377,46 +463,54 @@ pub fn gun_events(traj: &Trajectory, step: f64, standoff: f64) -> Result<Vec<Gun
     }
     let mut out = Vec::new();
     let mut along_prev: Option<Vector3> = None;
+    // Consecutive short tool-on intervals (a densely sampled trajectory) are merged into one
+    // event while their span stays within a step: its position and axis are the time-weighted
+    // means of the intervals' midpoints (the first moment of the dwell is kept).
+    let mut group: Option<Group> = None;
     for w in s.windows(2) {
         let (a, b) = (&w[0], &w[1]);
         let dt = b.t - a.t;
         if !a.tool_on || dt <= 0.0 {
+            if let Some(g) = group.take() {
+                g.flush(&mut out, &mut along_prev);
+            }
             continue;
         }
         let (da, db) = (a.dir / a.dir.norm(), b.dir / b.dir.norm());
         let travel = b.tcp - a.tcp;
         let sweep = standoff * da.angle(&db);
         let n = ((travel.norm().max(sweep) / step).ceil() as usize).max(1);
+        if n == 1 {
+            if let Some(g) = &mut group {
+                let span = (b.tcp - g.start).norm();
+                let span_sweep = standoff * g.start_dir.angle(&db);
+                if span <= step && span_sweep <= step {
+                    g.add(a, b, dt, &da, &db);
+                    continue;
+                }
+            }
+            if let Some(g) = group.take() {
+                g.flush(&mut out, &mut along_prev);
+            }
+            let mut g = Group::new(a.tcp, da);
+            g.add(a, b, dt, &da, &db);
+            group = Some(g);
+            continue;
+        }
+        if let Some(g) = group.take() {
+            g.flush(&mut out, &mut along_prev);
+        }
         let sub = dt / n as f64;
         for k in 0..n {
             let u = (k as f64 + 0.5) / n as f64;
             let pos = a.tcp + travel * u;
             let d = da * (1.0 - u) + db * u;
             let d = d.try_normalize(1e-12).unwrap_or(da);
-            let proj = travel - d * travel.dot(&d);
-            let along = if proj.norm() > 1e-12 {
-                proj / proj.norm()
-            } else {
-                match along_prev {
-                    Some(p) => {
-                        let q = p - d * p.dot(&d);
-                        q.try_normalize(1e-9)
-                            .unwrap_or_else(|| any_perpendicular(&d))
-                    }
-                    None => any_perpendicular(&d),
-                }
-            };
-            along_prev = Some(along);
-            out.push(GunEvent {
-                state: GunState {
-                    pos,
-                    dir: d,
-                    across: d.cross(&along),
-                    along,
-                },
-                dt: sub,
-            });
+            push_event(&mut out, &mut along_prev, pos, d, &travel, sub);
         }
+    }
+    if let Some(g) = group.take() {
+        g.flush(&mut out, &mut along_prev);
     }
     Ok(out)
 }

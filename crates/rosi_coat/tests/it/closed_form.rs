@@ -331,3 +331,57 @@ fn stroke_over_a_cylinder_at_the_aim_point_speed_gives_the_flat_film() {
         );
     }
 }
+
+#[test]
+fn densely_sampled_strokes_give_the_same_film_from_fewer_events() {
+    // Regression: every trajectory interval was at least one sub-step, so a trajectory sampled
+    // every millimetre (as motion planning writes it) cost ten times the events it needs.
+    // Short intervals are merged keeping their time-weighted centre, also where the speed
+    // changes within the merged span.
+    let mesh = plane((-0.1, 0.1), (-0.12, 0.12), 0.004, |p| p);
+    let opts = SimulationOptions::default();
+    let g = gun();
+    let scene = Scene::new(&mesh, g.footprint.scale(), &opts);
+    let (a, b) = (Point3::new(-0.35, 0.0, H), Point3::new(0.35, 0.0, H));
+    let coarse = strokes(&[(a, b)], V, -Vector3::z());
+    // The same line every 1 mm, the speed alternating between 0.5 V and 1.5 V from interval to
+    // interval.
+    let n = 700;
+    let mut samples = Vec::with_capacity(n + 1);
+    let mut t = 0.0;
+    for i in 0..=n {
+        let u = i as f64 / n as f64;
+        samples.push(rosi_core::path::TrajectorySample {
+            t,
+            tcp: a + (b - a) * u,
+            dir: -Vector3::z(),
+            tool_on: i < n,
+        });
+        let v = if i % 2 == 0 { 0.5 * V } else { 1.5 * V };
+        t += (b - a).norm() / n as f64 / v;
+    }
+    let dense = rosi_core::path::Trajectory {
+        task: "T_ROB1".into(),
+        samples,
+    };
+    let fc = simulate(&scene, &g.source(), &[&coarse], &opts).unwrap();
+    let fd = simulate(&scene, &g.source(), &[&dense], &opts).unwrap();
+    assert!(
+        fd.substeps <= 2 * fc.substeps,
+        "{} events for the dense trajectory, {} for the coarse",
+        fd.substeps,
+        fc.substeps
+    );
+    // Mean time per metre: (1/0.5 + 1/1.5)/2 / V = 4/3 / V.
+    let scale = 4.0 / 3.0;
+    let peak = fc.values.iter().copied().fold(0.0, f64::max);
+    for (i, (c, d)) in fc.values.iter().zip(&fd.values).enumerate() {
+        if scene.samples.points[i].x.abs() < 0.05 {
+            assert!(
+                (d - scale * c).abs() < 2e-3 * scale * peak,
+                "sample {i}: {d} vs {}",
+                scale * c
+            );
+        }
+    }
+}
