@@ -57,6 +57,23 @@ pub struct PathSegment {
     pub tool_on: bool,
     /// The points in travel order (at least two).
     pub points: Vec<PathPoint>,
+    /// Factor on the programmed TCP speed along this segment (1 = the task's speed; below 1
+    /// slower, i.e. more film): set by film levelling, which evens out the film between strokes
+    /// from the coating model. Written to path files only when it is not 1.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub speed_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[expect(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "the signature serde's skip_serializing_if calls"
+)]
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 impl PathSegment {
@@ -157,6 +174,7 @@ mod tests {
             patch: None,
             tool_on: kind == SegmentKind::Stroke,
             points: xs.iter().map(|&x| pt(x)).collect(),
+            speed_scale: 1.0,
         };
         let p = TaskPath {
             task: "T_ROB1".into(),

@@ -438,6 +438,7 @@ pub fn route(
                     patch: link.then_some(raster.patch),
                     tool_on: false,
                     points,
+                    speed_scale: 1.0,
                 });
             }
             path.segments.push(PathSegment {
@@ -445,6 +446,7 @@ pub fn route(
                 patch: Some(raster.patch),
                 tool_on: true,
                 points: stroke,
+                speed_scale: 1.0,
             });
             prev_exit = Some(last);
         }

@@ -543,7 +543,7 @@ pub fn simulate_folder(out: &Path) -> Result<FolderCoating, JobError> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     #![allow(clippy::unwrap_used, reason = "tests")]
     use super::*;
     use rosi_coat::demo::demonstrator_rings;
@@ -589,6 +589,20 @@ mod tests {
 
     /// The planned demonstrator program of T_ROB1 (collisions off), its world part and project.
     fn demonstrator_plan() -> (Project, TriMesh, Pose, rosi_motion::CellPlan) {
+        let (project, world, wobj, path) = demonstrator_path();
+        let cell = rosi_motion::plan_cell(
+            &project,
+            &[path],
+            &rosi_motion::NoCollisions,
+            &rosi_motion::MotionOptions::default(),
+        )
+        .unwrap();
+        (project, world, wobj, cell)
+    }
+
+    /// The demonstrator (4000 triangles) placed in the default cell with only T_ROB1 enabled,
+    /// and T_ROB1's coverage path.
+    pub(crate) fn demonstrator_path() -> (Project, TriMesh, Pose, rosi_core::path::TaskPath) {
         let mut project = Project::default();
         project.tasks[1].enabled = false;
         let mesh = generate(
@@ -609,14 +623,7 @@ mod tests {
         };
         let tool = rosi_cover::ToolParams::from_task(&project.tasks[0]);
         let path = rosi_cover::cover(&world, &seg, &tool, &opts, &mut w);
-        let cell = rosi_motion::plan_cell(
-            &project,
-            &[path],
-            &rosi_motion::NoCollisions,
-            &rosi_motion::MotionOptions::default(),
-        )
-        .unwrap();
-        (project, world, wobj, cell)
+        (project, world, wobj, path)
     }
 
     #[test]

@@ -395,6 +395,7 @@ mod tests {
                     on_part: tool_on,
                 })
                 .collect(),
+            speed_scale: 1.0,
         }
     }
 

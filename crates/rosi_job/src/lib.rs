@@ -10,6 +10,7 @@
 pub mod coating;
 pub mod feasibility;
 pub mod figures;
+pub mod levelling;
 pub mod pipeline;
 pub mod render;
 pub mod report;

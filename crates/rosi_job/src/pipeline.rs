@@ -38,6 +38,8 @@ pub enum Stage {
     Order,
     /// Targets, IK configurations, collision checks, timing.
     Motion,
+    /// Film levelling: per-stroke speeds from the coating model, and the motion timed again.
+    Level,
     /// Sequencing of the two robots (sync points).
     Cooperate,
     /// Film thickness and drying dose.
@@ -50,7 +52,7 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage in pipeline order.
-    pub const ALL: [Stage; 13] = [
+    pub const ALL: [Stage; 14] = [
         Stage::Load,
         Stage::Repair,
         Stage::Remesh,
@@ -60,6 +62,7 @@ impl Stage {
         Stage::Cover,
         Stage::Order,
         Stage::Motion,
+        Stage::Level,
         Stage::Cooperate,
         Stage::Simulate,
         Stage::Export,
@@ -79,6 +82,7 @@ impl Stage {
             Stage::Cover => "cover",
             Stage::Order => "order",
             Stage::Motion => "motion",
+            Stage::Level => "level",
             Stage::Cooperate => "cooperate",
             Stage::Simulate => "simulate",
             Stage::Export => "export",
@@ -99,6 +103,7 @@ impl Stage {
             Stage::Cover => "coverage paths",
             Stage::Order => "patch order and transitions",
             Stage::Motion => "motion planning and collision checks",
+            Stage::Level => "film levelling (stroke speeds)",
             Stage::Cooperate => "two-robot sequencing",
             Stage::Simulate => "coating simulation",
             Stage::Export => "RAPID export",
@@ -158,6 +163,9 @@ pub struct PlanOptions {
     pub allow_partial: bool,
     /// Stop after motion planning and write nothing: the feasibility check (`rosi3d check`).
     pub check_only: bool,
+    /// Film levelling (per-stroke speeds from the coating model); `iterations: 0` switches it
+    /// off.
+    pub level: crate::levelling::LevelOptions,
 }
 
 /// Why a job could not run. [`JobError::exit_code`] maps it onto the CLI contract.
@@ -453,7 +461,7 @@ pub fn plan(
         (seg, (rasters, tools, cover_opts, clearance))
     };
     // The coverage path of every enabled task, for the motion stage.
-    let paths: Vec<rosi_core::path::TaskPath> = timer.run(Stage::Order, || {
+    let mut paths: Vec<rosi_core::path::TaskPath> = timer.run(Stage::Order, || {
         if let Some(f) = &opts.paths_file {
             let key = rosi_io::paths_file::WorkpieceKey::new(&mesh, &wobj);
             return load_paths(f, &key, project);
@@ -472,6 +480,57 @@ pub fn plan(
             plan_motion(project, &world, &paths, &mut warnings)?,
             StageStatus::Done,
         ))
+    })?;
+    // Per-stroke speeds from the coating model; the motion is planned again with them (the
+    // geometry and the configurations do not change, only the speeds and the timing).
+    let (robot_plans, levelling) = timer.run(Stage::Level, || {
+        if opts.check_only || opts.level.iterations == 0 || robot_plans.is_empty() {
+            let reason = if opts.check_only {
+                "feasibility check only"
+            } else if robot_plans.is_empty() {
+                "no motion was planned (no task enabled)"
+            } else {
+                "switched off"
+            };
+            return Ok((
+                (robot_plans, Vec::new()),
+                StageStatus::Skipped {
+                    reason: reason.into(),
+                },
+            ));
+        }
+        let mut plans = robot_plans;
+        let mut lev: Vec<crate::levelling::Levelling> = Vec::new();
+        for _ in 0..opts.level.iterations {
+            let round =
+                crate::levelling::level_round(project, &world, &mut paths, &plans, &opts.level)?;
+            for r in &round {
+                let l = match lev.iter_mut().position(|l| l.task == r.task) {
+                    Some(i) => &mut lev[i],
+                    None => {
+                        lev.push(crate::levelling::Levelling {
+                            task: r.task.clone(),
+                            cv_rounds_percent: Vec::new(),
+                            scale_range: [1.0, 1.0],
+                            segments_changed: 0,
+                        });
+                        lev.last_mut()
+                            .ok_or_else(|| JobError::Input("levelling".into()))?
+                    }
+                };
+                l.cv_rounds_percent
+                    .push((r.cv_percent * 1000.0).round() / 1000.0);
+                l.scale_range = r.scale_range;
+                l.segments_changed = r.segments_changed;
+            }
+            if round.iter().all(|r| r.segments_changed == 0) {
+                break;
+            }
+            // The same targets and checks as before: their warnings are already reported.
+            let mut again = Warnings::new();
+            plans = plan_motion(project, &world, &paths, &mut again)?.0;
+        }
+        Ok(((plans, lev), StageStatus::Done))
     })?;
     let cell = timer.run(Stage::Cooperate, || {
         Ok((
@@ -548,6 +607,7 @@ pub fn plan(
         .map(report::MotionFigures::from_plan)
         .collect();
     rep.cycle_time_s = Some(report::round(cell.cycle_time, 3));
+    rep.levelling = levelling;
     rep.coating = coating
         .as_ref()
         .map(crate::coating::figures)

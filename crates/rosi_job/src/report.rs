@@ -540,6 +540,9 @@ pub struct Report {
     /// Coating (film thickness, drying dose) per task, simulated over the planned motion.
     #[serde(default)]
     pub coating: Vec<rosi_coat::CoatingFigures>,
+    /// Film levelling per spray task (per-stroke speeds from the coating model).
+    #[serde(default)]
+    pub levelling: Vec<crate::levelling::Levelling>,
     /// Every stage, in order, with its status and time.
     pub stages: Vec<StageRecord>,
     /// Stages that are not implemented in this build (nothing was produced for them).
@@ -626,6 +629,7 @@ impl Report {
             paths: Vec::new(),
             motion: Vec::new(),
             coating: Vec::new(),
+            levelling: Vec::new(),
             cycle_time_s: None,
             stages: Vec::new(),
             missing_stages: Vec::new(),

@@ -44,6 +44,7 @@
 //!         patch: None,
 //!         tool_on: true,
 //!         points: (0..=20).map(|i| pt(-0.1 + 0.01 * f64::from(i))).collect(),
+//!         speed_scale: 1.0,
 //!     }],
 //! };
 //! let plan = plan_robot(&project, 0, &path, &NoCollisions, &MotionOptions::default()).unwrap();

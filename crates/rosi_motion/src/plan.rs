@@ -57,10 +57,20 @@ fn is_transit(kind: SegmentKind) -> bool {
 /// so that the aim point on the surface moves at the process speed (on a sphere or cylinder
 /// of radius ρ at stand-off h the ratio is (ρ + h)/ρ along the curvature), quantised to
 /// [`MotionOptions::speed_step_percent`] and bounded by
-/// [`MotionOptions::speed_scale_percent`]. [`SpeedRef::Process`] when the rounded ratio is
-/// 100 %, the step is 0, or the surface path is degenerate.
-pub(crate) fn aim_speed(points: &[rosi_core::path::PathPoint], opts: &MotionOptions) -> SpeedRef {
+/// [`MotionOptions::speed_scale_percent`], times `scale` (the segment's
+/// [`rosi_core::path::PathSegment::speed_scale`]). [`SpeedRef::Process`] when the rounded ratio
+/// is 100 %, the step is 0, or the surface path is degenerate.
+pub(crate) fn aim_speed(
+    points: &[rosi_core::path::PathPoint],
+    scale: f64,
+    opts: &MotionOptions,
+) -> SpeedRef {
     let step = f64::from(opts.speed_step_percent);
+    let scale = if scale.is_finite() && scale > 0.0 {
+        scale
+    } else {
+        1.0
+    };
     if step <= 0.0 || points.len() < 2 {
         return SpeedRef::Process;
     }
@@ -73,7 +83,7 @@ pub(crate) fn aim_speed(points: &[rosi_core::path::PathPoint], opts: &MotionOpti
         return SpeedRef::Process;
     }
     let [lo, hi] = opts.speed_scale_percent;
-    let pct = ((100.0 * tcp / surf / step).round() * step)
+    let pct = ((100.0 * scale * tcp / surf / step).round() * step)
         .clamp(f64::from(lo.max(1)), f64::from(hi.max(lo.max(1))));
     // In range of u16 by the clamp.
     let pct = pct as u16;
@@ -195,7 +205,7 @@ fn build_specs(
         let mut start = 0;
         for piece in reduce(&seg.points, reduce_opts) {
             let speed = if seg.tool_on {
-                aim_speed(&seg.points[start..=piece.end()], opts)
+                aim_speed(&seg.points[start..=piece.end()], seg.speed_scale, opts)
             } else {
                 base_speed
             };
@@ -889,27 +899,39 @@ mod tests {
         let o = MotionOptions::default();
         // Convex ρ = 0.2, h = 0.15: (ρ + h)/ρ = 1.75.
         assert_eq!(
-            aim_speed(&arc(0.2, 0.15, 1.0, 0.0), &o),
+            aim_speed(&arc(0.2, 0.15, 1.0, 0.0), 1.0, &o),
             SpeedRef::ProcessScaled(175)
         );
         // Concave ρ = 0.5, h = 0.15: (ρ − h)/ρ = 0.7.
         assert_eq!(
-            aim_speed(&arc(0.5, 0.15, -1.0, 0.0), &o),
+            aim_speed(&arc(0.5, 0.15, -1.0, 0.0), 1.0, &o),
             SpeedRef::ProcessScaled(70)
         );
         // Flat (huge radius): the process speed.
-        assert_eq!(aim_speed(&arc(1e4, 0.15, 1.0, 0.0), &o), SpeedRef::Process);
+        assert_eq!(
+            aim_speed(&arc(1e4, 0.15, 1.0, 0.0), 1.0, &o),
+            SpeedRef::Process
+        );
+        // A segment's speed scale multiplies the ratio before the rounding.
+        assert_eq!(
+            aim_speed(&arc(0.2, 0.15, 1.0, 0.0), 0.8, &o),
+            SpeedRef::ProcessScaled(140)
+        );
+        assert_eq!(
+            aim_speed(&arc(1e4, 0.15, 1.0, 0.0), 0.62, &o),
+            SpeedRef::ProcessScaled(60)
+        );
         // Switched off, and bounded.
         let off = MotionOptions {
             speed_step_percent: 0,
             ..o
         };
         assert_eq!(
-            aim_speed(&arc(0.2, 0.15, 1.0, 0.0), &off),
+            aim_speed(&arc(0.2, 0.15, 1.0, 0.0), 1.0, &off),
             SpeedRef::Process
         );
         assert_eq!(
-            aim_speed(&arc(0.01, 0.15, 1.0, 0.0), &o),
+            aim_speed(&arc(0.01, 0.15, 1.0, 0.0), 1.0, &o),
             SpeedRef::ProcessScaled(400)
         );
     }
@@ -932,6 +954,7 @@ mod tests {
                 patch: None,
                 tool_on: true,
                 points: pts,
+                speed_scale: 1.0,
             }],
         };
         let plan = plan_robot(

@@ -113,6 +113,7 @@ pub fn raster_demonstrator(
                     patch: None,
                     tool_on: false,
                     points: vec![a, b],
+                    speed_scale: 1.0,
                 });
             }
             segments.push(PathSegment {
@@ -120,6 +121,7 @@ pub fn raster_demonstrator(
                 patch: Some(PatchId::from_idx(usize::from(dome))),
                 tool_on: true,
                 points: pts,
+                speed_scale: 1.0,
             });
         }
     }

@@ -54,8 +54,23 @@ fn plan_from_saved_paths_checks_workpiece_and_placement() {
         ])
         .expect_code(0);
     assert!(r.stdout.contains("o/paths.json"), "{}", r.stdout);
-    // The plan used (and wrote back) exactly the saved paths.
-    assert_eq!(t.json("o/paths.json"), t.json("p/paths.json"));
+    // The plan used (and wrote back) exactly the saved paths, with the stroke speeds of film
+    // levelling added.
+    let strip = |mut v: serde_json::Value| {
+        for p in v["paths"].as_array_mut().unwrap() {
+            for s in p["segments"].as_array_mut().unwrap() {
+                s.as_object_mut().unwrap().remove("speed_scale");
+            }
+        }
+        v
+    };
+    let written = t.json("o/paths.json");
+    assert!(written["paths"][0]["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|s| s.get("speed_scale").is_some()));
+    assert_eq!(strip(written), strip(t.json("p/paths.json")));
     let rep = t.json("o/report.json");
     let order = rep["stages"]
         .as_array()

@@ -44,6 +44,7 @@ fn stroke(points: Vec<PathPoint>) -> PathSegment {
         patch: None,
         tool_on: true,
         points,
+        speed_scale: 1.0,
     }
 }
 
@@ -368,6 +369,7 @@ fn colliding_links_back_off_along_the_tool_axis() {
             patch: None,
             tool_on: false,
             points: vec![pt(0.1, -0.05), pt(0.1, 0.05)],
+            speed_scale: 1.0,
         },
         stroke(vec![pt(0.1, 0.05), pt(-0.1, 0.05)]),
     ]);

@@ -49,6 +49,7 @@ fn small_plan(project: &Project) -> CellPlan {
                 points: (0..=10)
                     .map(|i| pt(-0.1 + 0.02 * f64::from(i), -0.05, 0.835 + h))
                     .collect(),
+                speed_scale: 1.0,
             },
             PathSegment {
                 kind: SegmentKind::Stroke,
@@ -60,6 +61,7 @@ fn small_plan(project: &Project) -> CellPlan {
                         pt(0.1 * a.cos(), 0.05 + 0.1 * a.sin(), 0.835 + h)
                     })
                     .collect(),
+                speed_scale: 1.0,
             },
         ],
     };
