@@ -3,23 +3,20 @@
 //! A raster spacing tuned on a plane cannot even out what the part's shape does to the film: a
 //! band narrower than the spacing (the 35 mm rim of the demonstrator) gets one stroke and about
 //! 60 % of the film; rings on a dome get more where their neighbours crowd. Levelling closes the
-//! loop per stroke ([`level_round`]): the film of the planned motion is simulated, every
-//! paintable surface sample is owned by the tool-on segment whose aim point (TCP + stand-off
-//! along the spray axis) passes nearest (within the stroke spacing), and each segment's speed
-//! scale ([`rosi_core::path::PathSegment::speed_scale`]) is multiplied by `mean film of its
-//! samples / target film`. The pipeline then plans the motion again (the speeds quantised like
-//! the aim-point speeds, the timing with its corner slow-downs) and repeats
-//! ([`LevelOptions::iterations`]); the coating stage simulates the final programs.
+//! loop per stroke ([`level_round`]): the film of the planned motion is simulated at the
+//! programmed speeds (what the RAPID program states, no slow-downs), once in all and once per
+//! tool-on path segment alone; film goes linearly with each segment's time, so the time factors
+//! that minimise `Σ area · (film − target)²` over the paintable samples within the speed bounds
+//! are a box-constrained least-squares problem, solved by coordinate descent. Each segment's
+//! speed scale ([`rosi_core::path::PathSegment::speed_scale`]) is divided by its factor; the
+//! pipeline then plans the motion again with those speeds (quantised like the aim-point speeds)
+//! and the coating stage simulates the final programs.
 //!
-//! The film of a segment's samples also comes from its neighbours, so one round corrects only
-//! part of the error: on the demonstrator three rounds bring the film CV of the model from
-//! about 19 % to about 10 %. Only spray tasks are levelled; the target is the nominal film of
-//! the task (`SprayGun::nominal_film` at its speed and spacing).
+//! Only spray tasks are levelled; the target is the nominal film of the task
+//! (`SprayGun::nominal_film` at its speed and spacing).
 
-use rayon::prelude::*;
 use rosi_cell::{Process, Project};
 use rosi_coat::{paintable_faces, simulate, Scene, SimulationOptions, SprayGun};
-use rosi_core::math::Point3;
 use rosi_core::mesh::TriMesh;
 use rosi_core::path::{TaskPath, Trajectory};
 use rosi_motion::RobotPlan;
@@ -27,21 +24,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::JobError;
 
-/// Options of [`level_speeds`].
+/// Options of [`level_round`] and of the pipeline's levelling stage.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LevelOptions {
     /// Rounds of levelling, each followed by planning the motion again with the new speeds.
     /// Default 1 (a second round gains little: 9.7 → 9.6 % on the demonstrator); 0 disables
     /// levelling.
     pub iterations: usize,
-    /// Corrections per round on the planned trajectory with its tool-on times stretched.
-    /// Default 3.
-    pub inner_iterations: usize,
     /// Bounds of a segment's speed scale. Default `[0.5, 2.0]`.
     pub scale_bounds: [f64; 2],
-    /// A surface sample belongs to a segment only when an aim point of it passes within this
-    /// fraction of the task's stroke spacing. Default 1.0.
-    pub reach_fraction: f64,
+    /// Coordinate-descent sweeps of the least-squares fit per round (it stops earlier when no
+    /// time factor moves by 1e-4). Default 200.
+    pub sweeps: usize,
     /// Faces whose normal points down more steeply than this (the cosine of the angle with
     /// −z) are not paintable (as in the coating metrics). Default 0.5.
     pub down_cutoff: f64,
@@ -51,9 +45,8 @@ impl Default for LevelOptions {
     fn default() -> Self {
         Self {
             iterations: 1,
-            inner_iterations: 3,
+            sweeps: 200,
             scale_bounds: [0.5, 2.0],
-            reach_fraction: 1.0,
             down_cutoff: 0.5,
         }
     }
@@ -68,6 +61,9 @@ pub struct Levelling {
     /// motion at the start of each
     /// round: the first is the film without levelling.
     pub cv_rounds_percent: Vec<f64>,
+    /// Film CV in the same model with the speeds of the last round (before the motion stage
+    /// quantises them), percent.
+    pub cv_predicted_percent: f64,
     /// Smallest and largest speed scale of the task's tool-on segments after the last round.
     pub scale_range: [f64; 2],
     /// Segments whose speed the last round changed.
@@ -81,6 +77,9 @@ pub struct LevelRound {
     pub task: String,
     /// Film CV before the round (model at the programmed speeds, percent).
     pub cv_percent: f64,
+    /// Film CV the round's speeds give in the same model (before the motion stage quantises
+    /// them), percent.
+    pub cv_predicted_percent: f64,
     /// Smallest and largest speed scale of the task's tool-on segments after the round.
     pub scale_range: [f64; 2],
     /// Segments whose speed the round changed.
@@ -118,51 +117,6 @@ fn interval_segments(
                 .get(k)
                 .filter(|s| s.0 <= mid + 1e-9)
                 .and_then(|s| s.2.map(|seg| (seg, s.3)))
-        })
-        .collect()
-}
-
-/// The segment owning each sample: the one with the nearest aim point within `reach`, found on
-/// a uniform grid of aim points (cell = `reach`).
-fn owners(
-    points: &[Point3],
-    usable: &[bool],
-    aims: &[(Point3, usize)],
-    reach: f64,
-) -> Vec<Option<usize>> {
-    use std::collections::HashMap;
-    let cell = |p: &Point3| [p.x, p.y, p.z].map(|c| (c / reach).floor() as i64);
-    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
-    for (i, (a, _)) in aims.iter().enumerate() {
-        grid.entry(cell(a)).or_default().push(i as u32);
-    }
-    points
-        .par_iter()
-        .zip(usable)
-        .map(|(p, &ok)| {
-            if !ok {
-                return None;
-            }
-            let c = cell(p);
-            let mut best = (reach * reach, None);
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
-                            continue;
-                        };
-                        for &i in list {
-                            let (a, s) = aims[i as usize];
-                            let d2 = (a - p).norm_squared();
-                            // Ties by the lower aim index: deterministic.
-                            if d2 < best.0 {
-                                best = (d2, Some(s));
-                            }
-                        }
-                    }
-                }
-            }
-            best.1
         })
         .collect()
 }
@@ -229,23 +183,9 @@ pub fn level_round(
         };
         let seg_info = interval_segments(&plan.trajectory, plan, process_speed);
         let seg_of: Vec<Option<usize>> = seg_info.iter().map(|x| x.map(|(s, _)| s)).collect();
-        let aims: Vec<(Point3, usize)> = plan
-            .trajectory
-            .samples
-            .windows(2)
-            .zip(&seg_of)
-            .filter_map(|(w, s)| {
-                let s = (*s)?;
-                let mid = Point3::from((w[0].tcp.coords + w[1].tcp.coords) * 0.5);
-                let dir = (w[0].dir + w[1].dir).try_normalize(1e-9)?;
-                Some((mid + dir * gun.standoff, s))
-            })
-            .collect();
-        if aims.is_empty() || target.is_nan() || target <= 0.0 {
+        if target.is_nan() || target <= 0.0 {
             continue;
         }
-        let reach = (opts.reach_fraction * task.stroke_spacing()).max(1e-3);
-        let own = owners(&scene.samples.points, &usable, &aims, reach);
         let n_seg = path.segments.len();
         let [lo, hi] = opts.scale_bounds;
         // The film as the programs state it: every tool-on interval at its move's programmed
@@ -263,38 +203,64 @@ pub fn level_round(
             t += dt;
             prog.samples[j + 1].t = t;
         }
-        // Time factor per segment, refined on that trajectory with the tool-on intervals of
-        // every segment stretched by it.
+        // The film of every segment alone at those speeds (film goes as the segment's time).
+        let sim_err = |e: rosi_coat::CoatError| {
+            JobError::Input(format!("film levelling, {}: {e}", path.task))
+        };
+        let full = simulate(&scene, &gun.source(), &[&prog], &sim).map_err(sim_err)?;
+        let cv_now = cv(&full.values, &scene.samples.areas, &usable);
+        let on: Vec<usize> = (0..n_seg)
+            .filter(|&s| path.segments[s].tool_on && seg_of.contains(&Some(s)))
+            .collect();
+        let mut contrib: Vec<Vec<(u32, f64)>> = Vec::with_capacity(on.len());
+        let mut film = full.values.clone();
+        for &s in &on {
+            let mut t = prog.clone();
+            for (j, x) in t.samples.iter_mut().enumerate() {
+                x.tool_on = x.tool_on && seg_of.get(j).copied().flatten() == Some(s);
+            }
+            let f = simulate(&scene, &gun.source(), &[&t], &sim).map_err(sim_err)?;
+            let c: Vec<(u32, f64)> = f
+                .values
+                .iter()
+                .enumerate()
+                .filter(|&(i, v)| *v > 0.0 && usable[i])
+                .map(|(i, v)| (i as u32, *v))
+                .collect();
+            contrib.push(c);
+        }
+        // Time factors k (new time / now) minimising Σ area · (film − target)² over the
+        // paintable samples within the speed bounds: coordinate descent on a convex quadratic.
         let mut k = vec![1.0f64; n_seg];
-        let mut traj = prog.clone();
-        let mut cv_now = 0.0;
-        for inner in 0..opts.inner_iterations.max(1) {
-            let field = simulate(&scene, &gun.source(), &[&traj], &sim)
-                .map_err(|e| JobError::Input(format!("film levelling, {}: {e}", path.task)))?;
-            if inner == 0 {
-                cv_now = cv(&field.values, &scene.samples.areas, &usable);
-            }
-            let (mut sum, mut area) = (vec![0.0; n_seg], vec![0.0; n_seg]);
-            for (i, o) in own.iter().enumerate() {
-                if let Some(s) = *o {
-                    sum[s] += field.values[i] * scene.samples.areas[i];
-                    area[s] += scene.samples.areas[i];
+        let areas = &scene.samples.areas;
+        for _ in 0..opts.sweeps {
+            let mut moved = 0.0f64;
+            for (c, &s) in contrib.iter().zip(&on) {
+                let (mut g, mut h) = (0.0, 0.0);
+                for &(i, v) in c {
+                    let w = areas[i as usize];
+                    g += w * v * (film[i as usize] - target);
+                    h += w * v * v;
+                }
+                if h <= 0.0 {
+                    continue;
+                }
+                let scale = path.segments[s].speed_scale;
+                let new = (k[s] - g / h).clamp(scale / hi, scale / lo);
+                let d = new - k[s];
+                if d != 0.0 {
+                    for &(i, v) in c {
+                        film[i as usize] += d * v;
+                    }
+                    k[s] = new;
+                    moved = moved.max(d.abs());
                 }
             }
-            for (s, seg) in path.segments.iter().enumerate() {
-                if seg.tool_on && area[s] > 0.0 && sum[s] > 0.0 {
-                    let mean = sum[s] / area[s];
-                    // New scale = old / k within the bounds.
-                    let (k_lo, k_hi) = (seg.speed_scale / hi, seg.speed_scale / lo);
-                    k[s] = (k[s] * target / mean).clamp(k_lo, k_hi);
-                }
-            }
-            let mut t = prog.samples.first().map_or(0.0, |x| x.t);
-            for (j, dt) in dts.iter().enumerate() {
-                t += dt * seg_of[j].map_or(1.0, |s| k[s]);
-                traj.samples[j + 1].t = t;
+            if moved < 1e-4 {
+                break;
             }
         }
+        let cv_predicted = cv(&film, areas, &usable);
         let mut changed = 0;
         let mut range = [f64::INFINITY, 0.0f64];
         for (s, seg) in path.segments.iter_mut().enumerate() {
@@ -313,6 +279,7 @@ pub fn level_round(
         out.push(LevelRound {
             task: path.task.clone(),
             cv_percent: 100.0 * cv_now,
+            cv_predicted_percent: 100.0 * cv_predicted,
             scale_range: if range[0].is_finite() {
                 range
             } else {

@@ -511,6 +511,7 @@ pub fn plan(
                         lev.push(crate::levelling::Levelling {
                             task: r.task.clone(),
                             cv_rounds_percent: Vec::new(),
+                            cv_predicted_percent: 0.0,
                             scale_range: [1.0, 1.0],
                             segments_changed: 0,
                         });
@@ -520,6 +521,7 @@ pub fn plan(
                 };
                 l.cv_rounds_percent
                     .push((r.cv_percent * 1000.0).round() / 1000.0);
+                l.cv_predicted_percent = (r.cv_predicted_percent * 1000.0).round() / 1000.0;
                 l.scale_range = r.scale_range;
                 l.segments_changed = r.segments_changed;
             }
