@@ -37,12 +37,7 @@ pub fn simulate_stage(
     Ok((c, StageStatus::Done))
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
+use crate::report::esc;
 
 /// The figures of `report.json` (`coating`, one entry per simulated task).
 #[must_use]

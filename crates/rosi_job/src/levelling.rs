@@ -70,6 +70,31 @@ pub struct Levelling {
     pub segments_changed: usize,
 }
 
+/// A paragraph for `report.html`: what levelling did per task (empty without levelling).
+#[must_use]
+pub fn html_paragraph(levels: &[Levelling]) -> String {
+    use std::fmt::Write as _;
+    let mut h = String::new();
+    for l in levels {
+        let Some(before) = l.cv_rounds_percent.first() else {
+            continue;
+        };
+        let _ = writeln!(
+            h,
+            "<p>Film levelling for {}: {} stroke speeds changed (scales {:.2}–{:.2} of the \
+             process speed); film CV at the programmed speeds {:.1} % before, {:.1} % \
+             predicted after.</p>",
+            crate::report::esc(&l.task),
+            l.segments_changed,
+            l.scale_range[0],
+            l.scale_range[1],
+            before,
+            l.cv_predicted_percent
+        );
+    }
+    h
+}
+
 /// One round of [`level_round`] for one task.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LevelRound {
@@ -295,6 +320,24 @@ pub fn level_round(
 mod tests {
     #![allow(clippy::unwrap_used, reason = "tests")]
     use super::*;
+
+    #[test]
+    fn the_report_paragraph_names_task_speeds_and_film() {
+        assert_eq!(html_paragraph(&[]), "");
+        let p = html_paragraph(&[Levelling {
+            task: "T_<1>".into(),
+            cv_rounds_percent: vec![19.386],
+            cv_predicted_percent: 9.275,
+            scale_range: [0.5, 2.0],
+            segments_changed: 45,
+        }]);
+        assert!(p.contains("T_&lt;1&gt;"), "{p}");
+        assert!(
+            p.contains("45 stroke speeds") && p.contains("0.50–2.00"),
+            "{p}"
+        );
+        assert!(p.contains("19.4 % before, 9.3 % predicted"), "{p}");
+    }
 
     #[test]
     fn levelling_evens_out_the_demonstrator_film() {

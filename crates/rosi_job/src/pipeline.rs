@@ -627,7 +627,10 @@ pub fn plan(
     let t = Instant::now();
     let coating_html = coating
         .as_ref()
-        .map(|c| crate::coating::html_section(&world, c))
+        .map(|c| {
+            crate::coating::html_section(&world, c)
+                + &crate::levelling::html_paragraph(&rep.levelling)
+        })
         .unwrap_or_default();
     let paths_html = crate::figures::paths_section(&world, &segmentation.patch_of_face, &paths);
     let mut files = write_outputs(
