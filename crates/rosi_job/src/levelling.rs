@@ -3,7 +3,7 @@
 //! A raster spacing tuned on a plane cannot even out what the part's shape does to the film: a
 //! band narrower than the spacing (the 35 mm rim of the demonstrator) gets one stroke and about
 //! 60 % of the film; rings on a dome get more where their neighbours crowd. Levelling closes the
-//! loop per stroke ([`level_round`]): the film of the planned motion is simulated at the
+//! loop per stroke ([`level`]): the film of the planned motion is simulated at the
 //! programmed speeds (what the RAPID program states, no slow-downs), once in all and once per
 //! tool-on path segment alone; film goes linearly with each segment's time, so the time factors
 //! that minimise `Σ area · (film − target)²` over the paintable samples within the speed bounds
@@ -16,7 +16,9 @@
 //! (`SprayGun::nominal_film` at its speed and spacing).
 
 use rosi_cell::{Process, Project};
-use rosi_coat::{paintable_faces, simulate, Scene, SimulationOptions, SprayGun};
+use rosi_coat::{
+    paintable_faces, simulate, FieldStats, MetricsOptions, Scene, SimulationOptions, SprayGun,
+};
 use rosi_core::mesh::TriMesh;
 use rosi_core::path::{TaskPath, Trajectory};
 use rosi_motion::RobotPlan;
@@ -24,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::JobError;
 
-/// Options of [`level_round`] and of the pipeline's levelling stage.
+/// Options of [`level`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LevelOptions {
     /// Rounds of levelling, each followed by planning the motion again with the new speeds.
@@ -36,9 +38,6 @@ pub struct LevelOptions {
     /// Coordinate-descent sweeps of the least-squares fit per round (it stops earlier when no
     /// time factor moves by 1e-4). Default 200.
     pub sweeps: usize,
-    /// Faces whose normal points down more steeply than this (the cosine of the angle with
-    /// −z) are not paintable (as in the coating metrics). Default 0.5.
-    pub down_cutoff: f64,
 }
 
 impl Default for LevelOptions {
@@ -47,7 +46,6 @@ impl Default for LevelOptions {
             iterations: 1,
             sweeps: 200,
             scale_bounds: [0.5, 2.0],
-            down_cutoff: 0.5,
         }
     }
 }
@@ -58,8 +56,7 @@ pub struct Levelling {
     /// The task.
     pub task: String,
     /// Film CV (the model at the programmed speeds, paintable samples, percent) of the planned
-    /// motion at the start of each
-    /// round: the first is the film without levelling.
+    /// motion at the start of each round: the first is the film without levelling.
     pub cv_rounds_percent: Vec<f64>,
     /// Film CV in the same model with the speeds of the last round (before the motion stage
     /// quantises them), percent.
@@ -97,7 +94,7 @@ pub fn html_paragraph(levels: &[Levelling]) -> String {
 
 /// One round of [`level_round`] for one task.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LevelRound {
+pub(crate) struct LevelRound {
     /// The task.
     pub task: String,
     /// Film CV before the round (model at the programmed speeds, percent).
@@ -146,32 +143,18 @@ fn interval_segments(
         .collect()
 }
 
-/// Area-weighted CV of `values` over the samples flagged in `usable`.
-fn cv(values: &[f64], areas: &[f64], usable: &[bool]) -> f64 {
-    let (mut a, mut s1, mut s2) = (0.0, 0.0, 0.0);
-    for ((v, w), &ok) in values.iter().zip(areas).zip(usable) {
-        if ok {
-            a += w;
-            s1 += w * v;
-            s2 += w * v * v;
-        }
-    }
-    if a <= 0.0 || s1 <= 0.0 {
-        return 0.0;
-    }
-    let mean = s1 / a;
-    (s2 / a - mean * mean).max(0.0).sqrt() / mean
+/// Film CV over the paintable samples, as the coating metrics define it.
+fn cv(values: &[f64], samples: &rosi_coat::SurfaceSamples, paintable: &[bool]) -> f64 {
+    FieldStats::compute(values, samples, paintable, &MetricsOptions::default()).cv
 }
 
-/// One round of levelling for every spray task: simulate the film of its planned motion, and
-/// scale the speed of each tool-on segment of its path by `mean film of the segment's samples /
-/// target film` (bounded by [`LevelOptions::scale_bounds`]). The caller plans the motion again
-/// with the new speeds and repeats ([`LevelOptions::iterations`]). Returns per levelled task the
-/// film CV before the round, the speed scales and how many segments changed.
+/// One round of levelling for every spray task with a plan: the least-squares time factors of
+/// its tool-on segments at the programmed speeds (see the module documentation), applied to
+/// their speed scales within [`LevelOptions::scale_bounds`].
 ///
 /// # Errors
 /// [`JobError::Input`] when the coating simulation rejects a trajectory.
-pub fn level_round(
+pub(crate) fn level_round(
     project: &Project,
     world: &TriMesh,
     paths: &mut [TaskPath],
@@ -193,7 +176,7 @@ pub fn level_round(
         let gun = SprayGun::for_task(task);
         let sim = SimulationOptions::default();
         let scene = Scene::new(world, gun.footprint.scale(), &sim);
-        let paintable = paintable_faces(world, opts.down_cutoff);
+        let paintable = paintable_faces(world, MetricsOptions::default().down_cutoff);
         let usable: Vec<bool> = scene
             .samples
             .faces
@@ -201,6 +184,9 @@ pub fn level_round(
             .map(|f| paintable.get(f.idx()).copied().unwrap_or(false))
             .collect();
         let target = gun.nominal_film(task.speed, task.stroke_spacing());
+        if target.is_nan() || target <= 0.0 {
+            continue;
+        }
         let process_speed = if path.speed > 0.0 {
             path.speed
         } else {
@@ -208,9 +194,6 @@ pub fn level_round(
         };
         let seg_info = interval_segments(&plan.trajectory, plan, process_speed);
         let seg_of: Vec<Option<usize>> = seg_info.iter().map(|x| x.map(|(s, _)| s)).collect();
-        if target.is_nan() || target <= 0.0 {
-            continue;
-        }
         let n_seg = path.segments.len();
         let [lo, hi] = opts.scale_bounds;
         // The film as the programs state it: every tool-on interval at its move's programmed
@@ -233,7 +216,7 @@ pub fn level_round(
             JobError::Input(format!("film levelling, {}: {e}", path.task))
         };
         let full = simulate(&scene, &gun.source(), &[&prog], &sim).map_err(sim_err)?;
-        let cv_now = cv(&full.values, &scene.samples.areas, &usable);
+        let cv_now = cv(&full.values, &scene.samples, &paintable);
         let on: Vec<usize> = (0..n_seg)
             .filter(|&s| path.segments[s].tool_on && seg_of.contains(&Some(s)))
             .collect();
@@ -285,7 +268,7 @@ pub fn level_round(
                 break;
             }
         }
-        let cv_predicted = cv(&film, areas, &usable);
+        let cv_predicted = cv(&film, &scene.samples, &paintable);
         let mut changed = 0;
         let mut range = [f64::INFINITY, 0.0f64];
         for (s, seg) in path.segments.iter_mut().enumerate() {
@@ -314,6 +297,54 @@ pub fn level_round(
         });
     }
     Ok(out)
+}
+
+/// Level the film of every spray task: [`LevelOptions::iterations`] rounds (the least-squares
+/// fit of the module documentation, applied to the segments' speed scales), each followed by
+/// `replan` (the motion planned again with the new speeds;
+/// the caller's motion stage). Returns the final plans and what levelling did per task.
+///
+/// # Errors
+/// [`JobError::Input`] when the coating simulation rejects a trajectory, or what `replan`
+/// returns.
+pub fn level(
+    project: &Project,
+    world: &TriMesh,
+    paths: &mut [TaskPath],
+    mut plans: Vec<RobotPlan>,
+    opts: &LevelOptions,
+    mut replan: impl FnMut(&[TaskPath]) -> Result<Vec<RobotPlan>, JobError>,
+) -> Result<(Vec<RobotPlan>, Vec<Levelling>), JobError> {
+    let mut out: Vec<Levelling> = Vec::new();
+    for _ in 0..opts.iterations {
+        let round = level_round(project, world, paths, &plans, opts)?;
+        for r in &round {
+            let i = match out.iter().position(|l| l.task == r.task) {
+                Some(i) => i,
+                None => {
+                    out.push(Levelling {
+                        task: r.task.clone(),
+                        cv_rounds_percent: Vec::new(),
+                        cv_predicted_percent: 0.0,
+                        scale_range: [1.0, 1.0],
+                        segments_changed: 0,
+                    });
+                    out.len() - 1
+                }
+            };
+            let l = &mut out[i];
+            l.cv_rounds_percent
+                .push(crate::report::round(r.cv_percent, 3));
+            l.cv_predicted_percent = crate::report::round(r.cv_predicted_percent, 3);
+            l.scale_range = r.scale_range;
+            l.segments_changed = r.segments_changed;
+        }
+        if round.iter().all(|r| r.segments_changed == 0) {
+            break;
+        }
+        plans = replan(paths)?;
+    }
+    Ok((plans, out))
 }
 
 #[cfg(test)]

@@ -499,39 +499,11 @@ pub fn plan(
                 },
             ));
         }
-        let mut plans = robot_plans;
-        let mut lev: Vec<crate::levelling::Levelling> = Vec::new();
-        for _ in 0..opts.level.iterations {
-            let round =
-                crate::levelling::level_round(project, &world, &mut paths, &plans, &opts.level)?;
-            for r in &round {
-                let l = match lev.iter_mut().position(|l| l.task == r.task) {
-                    Some(i) => &mut lev[i],
-                    None => {
-                        lev.push(crate::levelling::Levelling {
-                            task: r.task.clone(),
-                            cv_rounds_percent: Vec::new(),
-                            cv_predicted_percent: 0.0,
-                            scale_range: [1.0, 1.0],
-                            segments_changed: 0,
-                        });
-                        lev.last_mut()
-                            .ok_or_else(|| JobError::Input("levelling".into()))?
-                    }
-                };
-                l.cv_rounds_percent
-                    .push((r.cv_percent * 1000.0).round() / 1000.0);
-                l.cv_predicted_percent = (r.cv_predicted_percent * 1000.0).round() / 1000.0;
-                l.scale_range = r.scale_range;
-                l.segments_changed = r.segments_changed;
-            }
-            if round.iter().all(|r| r.segments_changed == 0) {
-                break;
-            }
-            // The same targets and checks as before: their warnings are already reported.
-            let mut again = Warnings::new();
-            plans = plan_motion(project, &world, &paths, &mut again)?.0;
-        }
+        // The same targets and checks as before: their warnings are already reported.
+        let (plans, lev) =
+            crate::levelling::level(project, &world, &mut paths, robot_plans, &opts.level, |p| {
+                Ok(plan_motion(project, &world, p, &mut Warnings::new())?.0)
+            })?;
         Ok(((plans, lev), StageStatus::Done))
     })?;
     let cell = timer.run(Stage::Cooperate, || {

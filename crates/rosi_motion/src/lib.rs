@@ -146,7 +146,8 @@ pub struct MotionOptions {
     pub process_zone_mm: u16,
     /// Zone of transit moves (mm, a predefined RAPID zone). Default 10 (`z10`).
     pub transit_zone_mm: u16,
-    /// Rounds of search → verify → ban failing edges (four times as many for split moves). Default 4.
+    /// Rounds of search → verify → ban failing edges (four times as many for split moves).
+    /// Default 4.
     pub search_rounds: usize,
     /// Targets without a free configuration are tried again with the spray direction tilted
     /// about the aim point, in steps of this angle (rad). Default 10°.
@@ -165,7 +166,7 @@ pub struct MotionOptions {
     /// split into pieces of at most this length (m), every new target free to tilt up to
     /// [`MotionOptions::max_tilt_split`], so that the spray direction can turn along the move
     /// (e.g. a stroke along the bottom of the far side of a box, where the arm reaching over
-    /// the part only clears it with the gun turned sideways). Default 30 mm; 0 disables.
+    /// the part only clears it with the gun turned sideways). Default 15 mm; 0 disables.
     pub split_step: f64,
     /// Largest tilt of the targets of split moves (rad). Default 60° (the largest tilt of the
     /// coverage clearance pass).

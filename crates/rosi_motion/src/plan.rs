@@ -243,8 +243,9 @@ fn build_specs(
 /// collides: up in the world to the clear height (the retract distance above the highest TCP
 /// and surface point of the path) from where it starts, a joint move across, down to its
 /// target; tool-off straight moves that collide back off by the retract distance along the
-/// tool axis at both ends instead. Helper targets with the tool off (approach and retract points, transition lifts —
-/// not points of the path) that are unreachable are left out. `None` when nothing changes.
+/// tool axis at both ends instead. Helper targets with the tool off (approach and retract
+/// points, transition lifts — not points of the path) that are unreachable are left out.
+/// `None` when nothing changes.
 fn detour_specs(
     specs: &[Spec],
     sol: &search::Solution,
@@ -370,7 +371,6 @@ fn detour_specs(
     changed.then_some(out)
 }
 
-/// Moves of a solution that are unreachable, collide or jump.
 /// The specs again with every tool-on straight move of `sol` that collides split into pieces
 /// of at most [`MotionOptions::split_step`] (position interpolated, orientation slerped), and
 /// the tilt levels per spec for [`search::solve_widened`]: up to
@@ -384,7 +384,7 @@ fn split_specs(
     if !(opts.split_step > 0.0 && opts.tilt_step > 0.0) {
         return None;
     }
-    let levels = u8::try_from((opts.max_tilt_split / opts.tilt_step + 1e-9).floor() as i64)
+    let levels = u8::try_from(search::tilt_levels(opts, opts.max_tilt_split))
         .unwrap_or(u8::MAX)
         .max(1);
     let mut out: Vec<Spec> = Vec::with_capacity(specs.len());
@@ -426,6 +426,7 @@ fn split_specs(
     any.then_some((out, widen))
 }
 
+/// Moves of a solution that are unreachable, collide or jump.
 fn faults(sol: &search::Solution) -> usize {
     let bad_edges = sol
         .edges
@@ -490,20 +491,24 @@ pub fn plan_robot(
     let specs = build_specs(path, model.home(), &setup.base, &reduce_opts, opts);
     let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
     let sol = search::solve(&ctx, &rungs, coll, opts);
-    // Joint moves that collide go over the part instead (kept when that is better).
-    let (specs, sol) = match detour_specs(&specs, &sol, path, opts) {
-        Some(detoured) => {
-            let rungs: Vec<Rung> = detoured.iter().map(|s| s.rung).collect();
-            let sol2 = search::solve(&ctx, &rungs, coll, opts);
-            if faults(&sol2) < faults(&sol) {
-                (detoured, sol2)
-            } else {
-                (specs, sol)
-            }
+    // Each repair below is solved again and kept only when it has fewer faults.
+    let better = |current: (Vec<Spec>, search::Solution),
+                  candidate: Option<(Vec<Spec>, Vec<u8>)>| {
+        let Some((specs2, widen)) = candidate else {
+            return current;
+        };
+        let rungs: Vec<Rung> = specs2.iter().map(|s| s.rung).collect();
+        let sol2 = search::solve_widened(&ctx, &rungs, coll, opts, &widen);
+        if faults(&sol2) < faults(&current.1) {
+            (specs2, sol2)
+        } else {
+            current
         }
-        None => (specs, sol),
     };
-    // Moves that still collide: their end targets get tilted alternatives (kept when better).
+    // Joint moves that collide go over the part instead.
+    let detoured = detour_specs(&specs, &sol, path, opts).map(|d| (d, Vec::new()));
+    let (specs, sol) = better((specs, sol), detoured);
+    // Moves that still collide: their end targets get tilted alternatives.
     let mut widen = vec![0u8; specs.len()];
     for (r, e) in sol.edges.iter().enumerate() {
         if e.as_ref().is_some_and(|e| e.collision) {
@@ -511,30 +516,11 @@ pub fn plan_robot(
             widen[r.saturating_sub(1)] = 1;
         }
     }
-    let sol = if widen.iter().any(|&w| w > 0) {
-        let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
-        let sol2 = search::solve_widened(&ctx, &rungs, coll, opts, &widen);
-        if faults(&sol2) < faults(&sol) {
-            sol2
-        } else {
-            sol
-        }
-    } else {
-        sol
-    };
+    let widened = widen.iter().any(|&w| w > 0).then(|| (specs.clone(), widen));
+    let (specs, sol) = better((specs, sol), widened);
     // Tool-on straight moves that still collide: split, with the spray free to turn along them.
-    let (specs, sol) = match split_specs(&specs, &sol, opts) {
-        Some((split, widen)) => {
-            let rungs: Vec<Rung> = split.iter().map(|s| s.rung).collect();
-            let sol2 = search::solve_widened(&ctx, &rungs, coll, opts, &widen);
-            if faults(&sol2) < faults(&sol) {
-                (split, sol2)
-            } else {
-                (specs, sol)
-            }
-        }
-        None => (specs, sol),
-    };
+    let split = split_specs(&specs, &sol, opts);
+    let (specs, sol) = better((specs, sol), split);
     if let Some(reason) = sol.reasons.first().cloned().flatten() {
         return Err(MotionError::Home {
             task: setup.task.clone(),

@@ -148,15 +148,8 @@ fn build_nodes(
 ) -> Vec<(Vec<Node>, Option<String>)> {
     let angles = free_angles(opts);
     let all_tilts = tilts_up_to(opts, opts.max_tilt.max(opts.max_tilt_split));
-    let step_levels = |max: f64| {
-        if opts.tilt_step > 0.0 {
-            (max / opts.tilt_step + 1e-9).floor() as usize
-        } else {
-            0
-        }
-    };
-    let base_levels = step_levels(opts.max_tilt);
-    let split_levels = step_levels(opts.max_tilt_split);
+    let base_levels = tilt_levels(opts, opts.max_tilt);
+    let split_levels = tilt_levels(opts, opts.max_tilt_split);
     rungs
         .par_iter()
         .enumerate()
@@ -523,13 +516,23 @@ pub fn tilts(opts: &MotionOptions) -> Vec<(f64, f64)> {
     tilts_up_to(opts, opts.max_tilt)
 }
 
+/// The number of tilt levels ([`MotionOptions::tilt_step`] each) up to `max` (0 when tilting
+/// is off).
+pub(crate) fn tilt_levels(opts: &MotionOptions, max: f64) -> usize {
+    if opts.tilt_step > 0.0 && max > 0.0 {
+        (max / opts.tilt_step + 1e-9).floor() as usize
+    } else {
+        0
+    }
+}
+
 /// [`tilts`] up to `max` instead of [`MotionOptions::max_tilt`].
 fn tilts_up_to(opts: &MotionOptions, max: f64) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
-    if !(opts.tilt_step > 0.0 && max > 0.0) || opts.tilt_azimuths == 0 {
+    if opts.tilt_azimuths == 0 {
         return out;
     }
-    let n = (max / opts.tilt_step + 1e-9).floor() as usize;
+    let n = tilt_levels(opts, max);
     for k in 1..=n {
         for i in 0..opts.tilt_azimuths {
             let az = std::f64::consts::TAU * i as f64 / opts.tilt_azimuths as f64;
@@ -585,11 +588,7 @@ pub fn solve_widened(
         .collect();
     let mut chosen = dp(&nodes, rungs, &inv_speed, &banned, opts);
     // Split moves have many more nodes and failing edges: four times the rounds.
-    let base_levels = if opts.tilt_step > 0.0 {
-        (opts.max_tilt / opts.tilt_step + 1e-9).floor() as usize
-    } else {
-        0
-    };
+    let base_levels = tilt_levels(opts, opts.max_tilt);
     let rounds = if widen.iter().any(|&w| usize::from(w) > base_levels) {
         4 * opts.search_rounds.max(1)
     } else {
