@@ -2,7 +2,9 @@
 //! rotations about tool z, every IK solution), which are free, and which straight moves
 //! between them are free. A developer tool for colliding strokes.
 //!
-//! `cargo run --release -p rosi_job --example motion_probe -- OUT_DIR TASK MOVE_INDEX`
+//! `cargo run --release -p rosi_job --example motion_probe -- OUT_DIR TASK MOVE_INDEX [SUBS]`
+//! (`PROBE_SCAN=1`: also the free configurations at the middle of the move by elevation of the
+//! spray direction and stand-off)
 #![allow(
     clippy::print_stdout,
     clippy::unwrap_used,
@@ -253,6 +255,45 @@ fn main() {
             line += &format!(" [{:+.2} {:+.2} {:+.2}]:{n}", d.x, d.y, d.z);
         }
         println!("tilt {tilt:2.0}:{line}");
+    }
+    // Elevation × stand-off scan at the middle of the line: the spray direction turned
+    // about the horizontal axis across the move (towards pointing down), the TCP at the
+    // stand-off from the aim point.
+    if std::env::var_os("PROBE_SCAN").is_some() {
+        let mid = frame_at(0.5, 0.0);
+        let aim = mid.translation.vector + 0.15 * (mid.rotation * Vector3::z());
+        let along = (b.translation.vector - a.translation.vector)
+            .try_normalize(1e-12)
+            .unwrap();
+        let horiz = Vector3::new(along.x, along.y, 0.0)
+            .try_normalize(1e-12)
+            .unwrap();
+        let d0 = mid.rotation * Vector3::z();
+        let flat = (d0 - horiz * d0.dot(&horiz)).try_normalize(1e-12).unwrap();
+        let level = Vector3::new(flat.x, flat.y, 0.0)
+            .try_normalize(1e-12)
+            .unwrap();
+        for standoff in [0.12f64, 0.15, 0.18, 0.21, 0.25, 0.3] {
+            let mut line = String::new();
+            for e in (0..=80).step_by(10) {
+                let er = f64::from(e).to_radians();
+                let dir = level * er.cos() - Vector3::z() * er.sin();
+                let tcp = aim - standoff * dir;
+                let rot = UnitQuaternion::rotation_between(&Vector3::z(), &dir).unwrap();
+                let f = Pose::from_parts(Translation3::from(tcp), rot);
+                let mut n = 0;
+                for s in 0..steps {
+                    let ang = std::f64::consts::TAU * f64::from(s) / f64::from(steps);
+                    for j in ik(&spin(&f, ang)) {
+                        if scene.check_path(ri, std::slice::from_ref(&j)).is_free() {
+                            n += 1;
+                        }
+                    }
+                }
+                line += &format!(" {e:2}°:{n:3}");
+            }
+            println!("stand-off {:3.0} mm:{line}", standoff * 1e3);
+        }
     }
     let mut reach: Vec<bool> = vec![true; nodes[0].len()];
     for i in 1..=subs {

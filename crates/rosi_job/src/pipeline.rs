@@ -475,9 +475,11 @@ pub fn plan(
         Ok((p, StageStatus::Done))
     })?;
 
+    // The configuration searches, reused by the levelling (same targets, new speeds).
+    let searches = rosi_motion::SearchCache::new();
     let (robot_plans, blocked) = timer.run(Stage::Motion, || {
         Ok((
-            plan_motion(project, &world, &paths, &mut warnings)?,
+            plan_motion(project, &world, &paths, &mut warnings, Some(&searches))?,
             StageStatus::Done,
         ))
     })?;
@@ -502,7 +504,7 @@ pub fn plan(
         // The same targets and checks as before: their warnings are already reported.
         let (plans, lev) =
             crate::levelling::level(project, &world, &mut paths, robot_plans, &opts.level, |p| {
-                Ok(plan_motion(project, &world, p, &mut Warnings::new())?.0)
+                Ok(plan_motion(project, &world, p, &mut Warnings::new(), Some(&searches))?.0)
             })?;
         Ok(((plans, lev), StageStatus::Done))
     })?;
@@ -780,7 +782,8 @@ pub type MotionOutcome = (Vec<rosi_motion::RobotPlan>, Vec<(String, String)>);
 /// Motion planning of every enabled task's path on the collision scene of the cell (both
 /// robots, tools, table, floor, the part); unreachable, colliding and jumping targets become
 /// warnings. Tasks whose robot cannot even stand at home (the part reaches into it) are left
-/// out and returned as `(task, reason)`.
+/// out and returned as `(task, reason)`. With `searches`, a task whose targets are the same as
+/// in an earlier call with that cache (only speeds changed) keeps that call's configurations.
 ///
 /// # Errors
 /// [`JobError::Input`] when the scene cannot be built or a path belongs to no robot.
@@ -789,6 +792,7 @@ pub fn plan_motion(
     world: &TriMesh,
     paths: &[rosi_core::path::TaskPath],
     warnings: &mut Warnings,
+    searches: Option<&rosi_motion::SearchCache>,
 ) -> Result<MotionOutcome, JobError> {
     let scene = rosi_collision::Scene::new(project, world, &Default::default())
         .map_err(|e| JobError::Input(format!("collision scene: {e}")))?;
@@ -796,7 +800,7 @@ pub fn plan_motion(
     let mut blocked = Vec::new();
     let mut planned = project.clone();
     let robots = loop {
-        match rosi_motion::plan_robots(&planned, paths, &scene, &opts) {
+        match rosi_motion::plan_robots_cached(&planned, paths, &scene, &opts, searches) {
             Ok(r) => break r,
             Err(rosi_motion::MotionError::Home { task, reason }) => {
                 let Some(t) = planned

@@ -64,7 +64,10 @@ pub mod targets;
 pub mod testing;
 mod timing;
 
-pub use plan::{plan_cell, plan_robot, plan_robots, schedule, CellPlan};
+pub use plan::{
+    plan_cell, plan_robot, plan_robot_cached, plan_robots, plan_robots_cached, schedule, CellPlan,
+    SearchCache,
+};
 
 /// Collision queries the configuration search asks. Implemented by the collision scene of
 /// `rosi_collision`; [`NoCollisions`] accepts everything; any
@@ -146,7 +149,8 @@ pub struct MotionOptions {
     pub process_zone_mm: u16,
     /// Zone of transit moves (mm, a predefined RAPID zone). Default 10 (`z10`).
     pub transit_zone_mm: u16,
-    /// Rounds of search → verify → ban failing edges (four times as many for split moves).
+    /// Rounds of search → verify → ban failing edges (sixteen times as many for split moves:
+    /// the cup-shaped part of the CLI tests needs 17 for its dryer).
     /// Default 4.
     pub search_rounds: usize,
     /// Targets without a free configuration are tried again with the spray direction tilted
@@ -171,6 +175,16 @@ pub struct MotionOptions {
     /// Largest tilt of the targets of split moves (rad). Default 60° (the largest tilt of the
     /// coverage clearance pass).
     pub max_tilt_split: f64,
+    /// The targets of split moves are also tried with the gun backed off along its axis, in
+    /// steps of this fraction of the stand-off, each with those tilts (the aim point kept;
+    /// the film there is thinner and wider, which the coating model and the levelling see):
+    /// where no tilt clears the part, e.g. the bottom of the far side of a box, whose arm
+    /// reaches over the top edge only with the gun farther out. In the search a back-off costs like a tilt of
+    /// 1 rad per stand-off ([`MotionOptions::tilt_cost`]; 20 % as an 11° tilt). Default 0.2.
+    pub backoff_step: f64,
+    /// Largest back-off, a fraction of the stand-off; 0 disables. Default 0.4 (a 150 mm
+    /// stand-off becomes at most 210 mm).
+    pub max_backoff: f64,
     /// Gaps between consecutive segments shorter than this are joined directly (m).
     /// Default 1 mm.
     pub join_gap: f64,
@@ -209,6 +223,8 @@ impl Default for MotionOptions {
             tilt_cost: 0.5,
             split_step: 0.015,
             max_tilt_split: 60f64.to_radians(),
+            backoff_step: 0.2,
+            max_backoff: 0.4,
             join_gap: 0.001,
             speed_step_percent: 5,
             speed_scale_percent: [25, 400],

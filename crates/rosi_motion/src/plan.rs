@@ -26,13 +26,91 @@ pub struct CellPlan {
 }
 
 /// A rung with what the program needs to know about it.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Spec {
     rung: Rung,
     purpose: MovePurpose,
     tool_on: bool,
     segment: Option<usize>,
     speed: SpeedRef,
+    /// The spec of the program as first built ([`build_specs`]) this one comes from (itself,
+    /// or the move a repair split or changed); `None` for targets a repair added.
+    origin: Option<usize>,
+}
+
+impl Spec {
+    /// The same target, edge and purpose (the speed may differ).
+    fn same_target(&self, other: &Self) -> bool {
+        Self {
+            speed: other.speed,
+            ..*self
+        } == *other
+    }
+}
+
+/// The configuration searches of earlier plans, reused when a task's program has the same
+/// targets again and only its speeds changed (e.g. the film levelling's new stroke speeds):
+/// the search does not depend on the speeds, so the plan is the same as a new search's, at
+/// the cost of the timing alone. One cache serves one collision scene (the same project
+/// and workpiece); plan other scenes with another cache.
+#[derive(Debug, Default)]
+pub struct SearchCache {
+    entries: std::sync::Mutex<Vec<CachedSearch>>,
+}
+
+#[derive(Debug)]
+struct CachedSearch {
+    robot: usize,
+    /// The specs as first built, before the repairs.
+    built: Vec<Spec>,
+    /// The specs and the solution after the repairs.
+    specs: Vec<Spec>,
+    sol: search::Solution,
+}
+
+impl SearchCache {
+    /// An empty cache.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The repaired specs (with the tool-on speeds of `built`) and the solution of an earlier search
+    /// of robot `robot` with the same targets.
+    fn get(&self, robot: usize, built: &[Spec]) -> Option<(Vec<Spec>, search::Solution)> {
+        let entries = self.entries.lock().ok()?;
+        let e = entries.iter().find(|e| {
+            e.robot == robot
+                && e.built.len() == built.len()
+                && e.built.iter().zip(built).all(|(a, b)| a.same_target(b))
+        })?;
+        let specs = e
+            .specs
+            .iter()
+            // Only tool-on speeds follow the path's speed scales (a repair may have turned
+            // a tool-off move into a joint move with its own speed).
+            .map(|s| match s.origin.and_then(|o| built.get(o)) {
+                Some(b) if s.tool_on => Spec {
+                    speed: b.speed,
+                    ..*s
+                },
+                _ => *s,
+            })
+            .collect();
+        Some((specs, e.sol.clone()))
+    }
+
+    fn put(&self, robot: usize, built: Vec<Spec>, specs: &[Spec], sol: &search::Solution) {
+        if let Ok(mut entries) = self.entries.lock() {
+            entries.retain(|e| e.robot != robot);
+            entries.push(CachedSearch {
+                robot,
+                built,
+                specs: specs.to_vec(),
+                sol: sol.clone(),
+            });
+        }
+    }
 }
 
 fn lifted(frame: &Pose, d: f64) -> Pose {
@@ -113,6 +191,7 @@ fn build_specs(
         tool_on: false,
         segment: None,
         speed: SpeedRef::Joint,
+        origin: None,
     };
     let mut specs = vec![home_spec];
     let segs: Vec<(usize, &rosi_core::path::PathSegment)> = path
@@ -123,6 +202,9 @@ fn build_specs(
         .collect();
     let Some(first) = segs.first().and_then(|(_, s)| s.points.first()) else {
         specs.push(home_spec);
+        for (i, s) in specs.iter_mut().enumerate() {
+            s.origin = Some(i);
+        }
         return specs;
     };
     // Tool x starts pointing away from the robot base (horizontally), then is transported.
@@ -139,6 +221,7 @@ fn build_specs(
         tool_on,
         segment,
         speed,
+        origin: None,
     };
     let mut last: Option<(Pose, SegmentKind)> = None;
     for &(si, seg) in &segs {
@@ -161,6 +244,7 @@ fn build_specs(
                     tool_on: false,
                     segment: Some(si),
                     speed: SpeedRef::Joint,
+                    origin: None,
                 });
                 specs.push(lin(
                     f0,
@@ -236,6 +320,9 @@ fn build_specs(
         ));
     }
     specs.push(home_spec);
+    for (i, s) in specs.iter_mut().enumerate() {
+        s.origin = Some(i);
+    }
     specs
 }
 
@@ -282,6 +369,7 @@ fn detour_specs(
         } else {
             SpeedRef::Transit
         },
+        origin: None,
     };
     let mut out = Vec::with_capacity(specs.len() + 16);
     let key = |p: &Vector3| [p.x, p.y, p.z].map(|c| (c * 1e6).round() as i64);
@@ -374,11 +462,12 @@ fn detour_specs(
 /// The specs again with every tool-on straight move of `sol` that collides split into pieces
 /// of at most [`MotionOptions::split_step`] (position interpolated, orientation slerped), and
 /// the tilt levels per spec for [`search::solve_widened`]: up to
-/// [`MotionOptions::max_tilt_split`] for the new targets and both ends of a split move.
-/// `None` when no move is split.
+/// [`MotionOptions::max_tilt_split`] for the new targets and both ends of a split move,
+/// `widened` (the levels `sol` was solved with) for the others. `None` when no move is split.
 fn split_specs(
     specs: &[Spec],
     sol: &search::Solution,
+    widened: &[u8],
     opts: &MotionOptions,
 ) -> Option<(Vec<Spec>, Vec<u8>)> {
     if !(opts.split_step > 0.0 && opts.tilt_step > 0.0) {
@@ -421,7 +510,8 @@ fn split_specs(
             any = true;
         }
         out.push(*spec);
-        widen.push(if splittable { levels } else { 0 });
+        let before = widened.get(r).copied().unwrap_or(0);
+        widen.push(if splittable { levels } else { before });
     }
     any.then_some((out, widen))
 }
@@ -448,6 +538,22 @@ pub fn plan_robot(
     path: &TaskPath,
     coll: &dyn CollisionCheck,
     opts: &MotionOptions,
+) -> Result<RobotPlan, MotionError> {
+    plan_robot_cached(project, robot, path, coll, opts, None)
+}
+
+/// [`plan_robot`] that reuses the configuration search of an earlier plan in `cache` when the
+/// program has the same targets (only speeds changed), and keeps its own search there.
+///
+/// # Errors
+/// As [`plan_robot`].
+pub fn plan_robot_cached(
+    project: &Project,
+    robot: usize,
+    path: &TaskPath,
+    coll: &dyn CollisionCheck,
+    opts: &MotionOptions,
+    cache: Option<&SearchCache>,
 ) -> Result<RobotPlan, MotionError> {
     let setup = project.robots.get(robot).ok_or_else(|| MotionError::Task {
         task: path.task.clone(),
@@ -488,39 +594,50 @@ pub fn plan_robot(
         angle_deviation: opts.angle_deviation,
         ..ReduceOptions::default()
     };
-    let specs = build_specs(path, model.home(), &setup.base, &reduce_opts, opts);
-    let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
-    let sol = search::solve(&ctx, &rungs, coll, opts);
-    // Each repair below is solved again and kept only when it has fewer faults.
-    let better = |current: (Vec<Spec>, search::Solution),
-                  candidate: Option<(Vec<Spec>, Vec<u8>)>| {
-        let Some((specs2, widen)) = candidate else {
-            return current;
+    let built = build_specs(path, model.home(), &setup.base, &reduce_opts, opts);
+    let cached = cache.and_then(|c| c.get(robot, &built));
+    let (specs, sol) = if let Some(hit) = cached {
+        hit
+    } else {
+        let specs = built.clone();
+        let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
+        let sol = search::solve(&ctx, &rungs, coll, opts);
+        // Each repair below is solved again and kept only when it has fewer faults.
+        // (The tilt levels the kept solution was solved with come along, for the next repair.)
+        let better = |current: (Vec<Spec>, search::Solution, Vec<u8>),
+                      candidate: Option<(Vec<Spec>, Vec<u8>)>| {
+            let Some((specs2, widen)) = candidate else {
+                return current;
+            };
+            let rungs: Vec<Rung> = specs2.iter().map(|s| s.rung).collect();
+            let sol2 = search::solve_widened(&ctx, &rungs, coll, opts, &widen);
+            if faults(&sol2) < faults(&current.1) {
+                (specs2, sol2, widen)
+            } else {
+                current
+            }
         };
-        let rungs: Vec<Rung> = specs2.iter().map(|s| s.rung).collect();
-        let sol2 = search::solve_widened(&ctx, &rungs, coll, opts, &widen);
-        if faults(&sol2) < faults(&current.1) {
-            (specs2, sol2)
-        } else {
-            current
+        // Joint moves that collide go over the part instead.
+        let detoured = detour_specs(&specs, &sol, path, opts).map(|d| (d, Vec::new()));
+        let (specs, sol, _) = better((specs, sol, Vec::new()), detoured);
+        // Moves that still collide: their end targets get tilted alternatives.
+        let mut widen = vec![0u8; specs.len()];
+        for (r, e) in sol.edges.iter().enumerate() {
+            if e.as_ref().is_some_and(|e| e.collision) {
+                widen[r] = 1;
+                widen[r.saturating_sub(1)] = 1;
+            }
         }
+        let widened = widen.iter().any(|&w| w > 0).then(|| (specs.clone(), widen));
+        let (specs, sol, widen) = better((specs, sol, Vec::new()), widened);
+        // Tool-on straight moves that still collide: split, with the spray free to turn along them.
+        let split = split_specs(&specs, &sol, &widen, opts);
+        let (specs, sol, _) = better((specs, sol, widen), split);
+        if let Some(c) = cache {
+            c.put(robot, built, &specs, &sol);
+        }
+        (specs, sol)
     };
-    // Joint moves that collide go over the part instead.
-    let detoured = detour_specs(&specs, &sol, path, opts).map(|d| (d, Vec::new()));
-    let (specs, sol) = better((specs, sol), detoured);
-    // Moves that still collide: their end targets get tilted alternatives.
-    let mut widen = vec![0u8; specs.len()];
-    for (r, e) in sol.edges.iter().enumerate() {
-        if e.as_ref().is_some_and(|e| e.collision) {
-            widen[r] = 1;
-            widen[r.saturating_sub(1)] = 1;
-        }
-    }
-    let widened = widen.iter().any(|&w| w > 0).then(|| (specs.clone(), widen));
-    let (specs, sol) = better((specs, sol), widened);
-    // Tool-on straight moves that still collide: split, with the spray free to turn along them.
-    let split = split_specs(&specs, &sol, opts);
-    let (specs, sol) = better((specs, sol), split);
     if let Some(reason) = sol.reasons.first().cloned().flatten() {
         return Err(MotionError::Home {
             task: setup.task.clone(),
@@ -782,6 +899,20 @@ pub fn plan_robots(
     coll: &dyn CollisionCheck,
     opts: &MotionOptions,
 ) -> Result<Vec<RobotPlan>, MotionError> {
+    plan_robots_cached(project, paths, coll, opts, None)
+}
+
+/// [`plan_robots`] with a [`SearchCache`] (see [`plan_robot_cached`]).
+///
+/// # Errors
+/// As [`plan_robots`].
+pub fn plan_robots_cached(
+    project: &Project,
+    paths: &[TaskPath],
+    coll: &dyn CollisionCheck,
+    opts: &MotionOptions,
+    cache: Option<&SearchCache>,
+) -> Result<Vec<RobotPlan>, MotionError> {
     for p in paths {
         if project.robot(&p.task).is_none() {
             return Err(MotionError::Task {
@@ -801,7 +932,7 @@ pub fn plan_robots(
             ..TaskPath::default()
         };
         let path = paths.iter().find(|p| p.task == r.task).unwrap_or(&empty);
-        robots.push(plan_robot(project, i, path, coll, opts)?);
+        robots.push(plan_robot_cached(project, i, path, coll, opts, cache)?);
     }
     Ok(robots)
 }

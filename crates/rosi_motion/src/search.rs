@@ -86,6 +86,9 @@ pub struct Node {
     pub pose: Pose,
     /// The tilt of the spray direction from the rung's frame (rad; 0 when untilted).
     pub tilt: f64,
+    /// How far the TCP is backed off along tool z beyond the stand-off (m; 0 at the planned
+    /// stand-off, see [`MotionOptions::backoff_step`]).
+    pub backoff: f64,
 }
 
 /// Result of interpolating one chosen edge.
@@ -163,6 +166,7 @@ fn build_nodes(
                     angle: 0.0,
                     pose: ctx.tcp(&j),
                     tilt: 0.0,
+                    backoff: 0.0,
                 };
                 return if ok {
                     (vec![node], None)
@@ -178,61 +182,78 @@ fn build_nodes(
             let mut nodes = Vec::new();
             let mut sols = IkSolutions::new();
             let mut first_err = None;
-            let mut colliding = 0usize;
-            let mut hits: std::collections::BTreeMap<String, usize> = Default::default();
+            // Colliding configurations, described only when the rung ends up without a node.
+            let mut colliding: Vec<Joints> = Vec::new();
             // The frame as planned first; tilted ones only where it has no free node.
             let levels = if widened > base_levels {
                 widened.min(split_levels.max(base_levels))
             } else {
                 base_levels
             };
-            let frames = std::iter::once((rung.frame, 0.0)).chain(
-                all_tilts
-                    .iter()
-                    .map(|&(az, t)| (tilted(&rung.frame, ctx.pivot, az, t), t)),
-            );
-            for (fi, (base, tilt)) in frames.enumerate() {
-                // A tilt only when the smaller ones (every direction) found nothing.
-                // (A widened rung also gets its first `widen[r]` tilt levels next to its own
-                // nodes.)
-                let az = opts.tilt_azimuths.max(1);
-                let level = if fi == 0 { 0 } else { (fi - 1) / az + 1 };
-                if level > levels
-                    || (fi > 0 && (fi - 1) % az == 0 && !nodes.is_empty() && level > widened)
-                {
-                    break;
-                }
-                for &a in &angles {
-                    let f = rotate_about_z(&base, a);
-                    match ctx.ik(&f, opts, &mut sols) {
-                        Ok(()) => {
-                            for s in &sols {
-                                if coll.pose_free(ctx.index, &s.joints) {
-                                    nodes.push(Node {
-                                        joints: s.joints,
-                                        conf: s.conf,
-                                        angle: a,
-                                        pose: f,
-                                        tilt,
-                                    });
-                                } else {
-                                    colliding += 1;
-                                    if let Some(what) = coll.collision_of(ctx.index, &s.joints) {
-                                        *hits.entry(what).or_default() += 1;
+            // Split-move targets also get the gun backed off along its axis (the aim point
+            // kept), tilted as before.
+            let backoffs = if widened > base_levels && ctx.pivot > 0.0 {
+                backoff_levels(opts)
+            } else {
+                0
+            };
+            for k in 0..=backoffs {
+                let back = ctx.pivot * opts.backoff_step * k as f64;
+                let start = rung.frame * rosi_core::math::Translation3::new(0.0, 0.0, -back);
+                let pivot = ctx.pivot + back;
+                let frames = std::iter::once((start, 0.0)).chain(
+                    all_tilts
+                        .iter()
+                        .map(|&(az, t)| (tilted(&start, pivot, az, t), t)),
+                );
+                for (fi, (base, tilt)) in frames.enumerate() {
+                    // A tilt only when the smaller ones (every direction) found nothing.
+                    // (A widened rung also gets its first `widen[r]` tilt levels next to its
+                    // own nodes.)
+                    let az = opts.tilt_azimuths.max(1);
+                    let level = if fi == 0 { 0 } else { (fi - 1) / az + 1 };
+                    if level > levels
+                        || (fi > 0 && (fi - 1) % az == 0 && !nodes.is_empty() && level > widened)
+                    {
+                        break;
+                    }
+                    for &a in &angles {
+                        let f = rotate_about_z(&base, a);
+                        match ctx.ik(&f, opts, &mut sols) {
+                            Ok(()) => {
+                                for s in &sols {
+                                    if coll.pose_free(ctx.index, &s.joints) {
+                                        nodes.push(Node {
+                                            joints: s.joints,
+                                            conf: s.conf,
+                                            angle: a,
+                                            pose: f,
+                                            tilt,
+                                            backoff: back,
+                                        });
+                                    } else {
+                                        colliding.push(s.joints);
                                     }
                                 }
                             }
-                        }
-                        Err(e) => {
-                            if first_err.is_none() {
-                                first_err = Some(e);
+                            Err(e) => {
+                                if first_err.is_none() {
+                                    first_err = Some(e);
+                                }
                             }
                         }
                     }
                 }
             }
             let reason = if nodes.is_empty() {
-                Some(if colliding > 0 {
+                Some(if !colliding.is_empty() {
+                    let mut hits: std::collections::BTreeMap<String, usize> = Default::default();
+                    for j in &colliding {
+                        if let Some(what) = coll.collision_of(ctx.index, j) {
+                            *hits.entry(what).or_default() += 1;
+                        }
+                    }
+                    let colliding = colliding.len();
                     // The most frequent collision first (ties by text, deterministic).
                     let mut h: Vec<_> = hits.into_iter().collect();
                     h.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
@@ -275,6 +296,12 @@ fn linear_feasible(a: &Node, b: &Node, opts: &MotionOptions) -> bool {
     a.conf.cfx == b.conf.cfx && a.joints.max_abs_diff(&b.joints) <= opts.max_linear_joint_step
 }
 
+/// The tilt (rad) a back-off by the whole stand-off costs as much as in the search: a 20 %
+/// back-off as an 11° tilt. (Dearer back-offs, e.g. 3 rad, make the search try more tilted
+/// edges first, which the ban rounds then cannot all clear: the cube's far-face bottom stroke
+/// stays colliding.)
+const BACKOFF_AS_TILT: f64 = 1.0;
+
 /// Penalty added to an edge that is infeasible but the only way on (reported as a jump).
 const JUMP_PENALTY: f64 = 1.0e4;
 
@@ -283,87 +310,133 @@ const FALLBACK_PENALTY: f64 = 1.0;
 
 type Banned = HashMap<(usize, u32, u32), ()>;
 
-/// Dynamic programming over the reachable rungs; returns the chosen node index per rung.
-fn dp(
-    nodes: &[(Vec<Node>, Option<String>)],
-    rungs: &[Rung],
-    inv_speed: &[f64; 6],
-    banned: &Banned,
-    opts: &MotionOptions,
-) -> Vec<Option<u32>> {
-    let live: Vec<usize> = (0..rungs.len())
-        .filter(|&r| !nodes[r].0.is_empty())
-        .collect();
-    let mut chosen = vec![None; rungs.len()];
-    if live.is_empty() {
-        return chosen;
+/// Dynamic programming over the reachable rungs: the cheapest cost into every node and its
+/// predecessor, kept so that a search with more banned edges recomputes only from the first
+/// rung with a new ban on.
+struct Dp {
+    /// The reachable rungs.
+    live: Vec<usize>,
+    /// Per reachable rung (index into `live`): the cheapest cost into each node.
+    cost: Vec<Vec<f64>>,
+    /// Per reachable rung: the predecessor of each node on its cheapest way.
+    back: Vec<Vec<u32>>,
+}
+
+impl Dp {
+    fn new(nodes: &[(Vec<Node>, Option<String>)]) -> Self {
+        let live: Vec<usize> = (0..nodes.len())
+            .filter(|&r| !nodes[r].0.is_empty())
+            .collect();
+        Self {
+            live,
+            cost: Vec::new(),
+            back: Vec::new(),
+        }
     }
-    let mut cost: Vec<f64> = vec![0.0; nodes[live[0]].0.len()];
-    let mut back: Vec<Vec<u32>> = Vec::with_capacity(live.len());
-    back.push(vec![0; cost.len()]);
-    for w in live.windows(2) {
-        let (rp, r) = (w[0], w[1]);
-        let prev = &nodes[rp].0;
-        let cur = &nodes[r].0;
-        let edge = rungs[r].edge;
-        let fallback = rungs[r].joint_fallback && edge == EdgeKind::Linear;
-        // Spray directions, for the cost of turning the spray between tilted targets.
-        let z_of = |v: &[Node]| -> Vec<Vector3> {
-            v.iter().map(|n| n.pose.rotation * Vector3::z()).collect()
-        };
-        let (z_prev, z_cur) = (z_of(prev), z_of(cur));
-        let row = |allow_infeasible: bool| -> Vec<(f64, u32)> {
-            cur.par_iter()
-                .enumerate()
-                .map(|(ni, n)| {
-                    let mut best = (f64::INFINITY, 0u32);
-                    for (mi, m) in prev.iter().enumerate() {
-                        if !cost[mi].is_finite() {
-                            continue;
-                        }
-                        let mut c = edge_cost(inv_speed, &m.joints, &n.joints)
-                            + opts.tilt_cost * (n.tilt + (z_cur[ni] - z_prev[mi]).norm());
-                        let linear_ok = linear_feasible(m, n, opts);
-                        if !linear_ok && fallback {
-                            c += FALLBACK_PENALTY;
-                        }
-                        let feasible = (edge == EdgeKind::Joint || linear_ok || fallback)
-                            && !banned.contains_key(&(r, mi as u32, ni as u32));
-                        if !feasible {
-                            if !allow_infeasible {
+
+    /// Recompute from rung `from` on (the rungs before keep their costs) and return the
+    /// chosen node index per rung.
+    #[allow(clippy::too_many_arguments, reason = "internal helper of the search")]
+    fn run(
+        &mut self,
+        from: usize,
+        nodes: &[(Vec<Node>, Option<String>)],
+        rungs: &[Rung],
+        inv_speed: &[f64; 6],
+        banned: &Banned,
+        opts: &MotionOptions,
+        pivot: f64,
+    ) -> Vec<Option<u32>> {
+        let live = &self.live;
+        let mut chosen = vec![None; rungs.len()];
+        if live.is_empty() {
+            return chosen;
+        }
+        // The first reachable rung whose incoming edges may have changed (index into live).
+        let start = live.partition_point(|&r| r < from).max(1);
+        if self.cost.is_empty() {
+            self.cost.push(vec![0.0; nodes[live[0]].0.len()]);
+            self.back.push(vec![0; nodes[live[0]].0.len()]);
+        }
+        let start = start.min(self.cost.len());
+        self.cost.truncate(start);
+        self.back.truncate(start);
+        for k in start..live.len() {
+            let (rp, r) = (live[k - 1], live[k]);
+            let cost = &self.cost[k - 1];
+            let prev = &nodes[rp].0;
+            let cur = &nodes[r].0;
+            let edge = rungs[r].edge;
+            let fallback = rungs[r].joint_fallback && edge == EdgeKind::Linear;
+            // Spray directions, for the cost of turning the spray between tilted targets.
+            let z_of = |v: &[Node]| -> Vec<Vector3> {
+                v.iter().map(|n| n.pose.rotation * Vector3::z()).collect()
+            };
+            let (z_prev, z_cur) = (z_of(prev), z_of(cur));
+            let backoff_weight = BACKOFF_AS_TILT / pivot.max(1e-3);
+            let row = |allow_infeasible: bool| -> Vec<(f64, u32)> {
+                cur.par_iter()
+                    .enumerate()
+                    .map(|(ni, n)| {
+                        let mut best = (f64::INFINITY, 0u32);
+                        for (mi, m) in prev.iter().enumerate() {
+                            if !cost[mi].is_finite() {
                                 continue;
                             }
-                            c += JUMP_PENALTY;
+                            let mut c = edge_cost(inv_speed, &m.joints, &n.joints)
+                                + opts.tilt_cost
+                                    * (n.tilt
+                                        + (z_cur[ni] - z_prev[mi]).norm()
+                                        + backoff_weight
+                                            * (n.backoff + (n.backoff - m.backoff).abs()));
+                            // Penalties only add: an edge no cheaper than the best so far is
+                            // out before the feasibility tests (the same choice, ties
+                            // included).
+                            if cost[mi] + c >= best.0 {
+                                continue;
+                            }
+                            let linear_ok = linear_feasible(m, n, opts);
+                            if !linear_ok && fallback {
+                                c += FALLBACK_PENALTY;
+                            }
+                            let feasible = (edge == EdgeKind::Joint || linear_ok || fallback)
+                                && !banned.contains_key(&(r, mi as u32, ni as u32));
+                            if !feasible {
+                                if !allow_infeasible {
+                                    continue;
+                                }
+                                c += JUMP_PENALTY;
+                            }
+                            let total = cost[mi] + c;
+                            if total < best.0 {
+                                best = (total, mi as u32);
+                            }
                         }
-                        let total = cost[mi] + c;
-                        if total < best.0 {
-                            best = (total, mi as u32);
-                        }
-                    }
-                    best
-                })
-                .collect()
-        };
-        let mut res = row(false);
-        if res.iter().all(|(c, _)| !c.is_finite()) {
-            res = row(true);
+                        best
+                    })
+                    .collect()
+            };
+            let mut res = row(false);
+            if res.iter().all(|(c, _)| !c.is_finite()) {
+                res = row(true);
+            }
+            self.cost.push(res.iter().map(|x| x.0).collect());
+            self.back.push(res.iter().map(|x| x.1).collect());
         }
-        cost = res.iter().map(|x| x.0).collect();
-        back.push(res.iter().map(|x| x.1).collect());
-    }
-    // Best end node, lowest index on ties.
-    let mut best = (f64::INFINITY, 0u32);
-    for (i, &c) in cost.iter().enumerate() {
-        if c < best.0 {
-            best = (c, i as u32);
+        // Best end node, lowest index on ties.
+        let mut best = (f64::INFINITY, 0u32);
+        for (i, &c) in self.cost[live.len() - 1].iter().enumerate() {
+            if c < best.0 {
+                best = (c, i as u32);
+            }
         }
+        let mut idx = best.1;
+        for (k, &r) in live.iter().enumerate().rev() {
+            chosen[r] = Some(idx);
+            idx = self.back[k][idx as usize];
+        }
+        chosen
     }
-    let mut idx = best.1;
-    for (k, &r) in live.iter().enumerate().rev() {
-        chosen[r] = Some(idx);
-        idx = back[k][idx as usize];
-    }
-    chosen
 }
 
 /// Interpolate the edge from node `a` (at rung `ra`) to node `b` (rung `rb`), with the circle
@@ -542,6 +615,16 @@ fn tilts_up_to(opts: &MotionOptions, max: f64) -> Vec<(f64, f64)> {
     out
 }
 
+/// The number of back-off levels ([`MotionOptions::backoff_step`] each) up to
+/// [`MotionOptions::max_backoff`] (0 when off).
+pub(crate) fn backoff_levels(opts: &MotionOptions) -> usize {
+    if opts.backoff_step > 0.0 && opts.max_backoff > 0.0 {
+        (opts.max_backoff / opts.backoff_step + 1e-9).floor() as usize
+    } else {
+        0
+    }
+}
+
 /// `frame` tilted by `angle` about the axis at `azimuth` in its xy plane, turning about the
 /// point `pivot` ahead on its z axis (the aim point stays where it is).
 #[must_use]
@@ -586,11 +669,12 @@ pub fn solve_widened(
     let live: Vec<usize> = (0..rungs.len())
         .filter(|&r| !nodes[r].0.is_empty())
         .collect();
-    let mut chosen = dp(&nodes, rungs, &inv_speed, &banned, opts);
-    // Split moves have many more nodes and failing edges: four times the rounds.
+    let mut dp = Dp::new(&nodes);
+    let mut chosen = dp.run(0, &nodes, rungs, &inv_speed, &banned, opts, ctx.pivot);
+    // Split moves have many more nodes and failing edges: sixteen times the rounds.
     let base_levels = tilt_levels(opts, opts.max_tilt);
     let rounds = if widen.iter().any(|&w| usize::from(w) > base_levels) {
-        4 * opts.search_rounds.max(1)
+        16 * opts.search_rounds.max(1)
     } else {
         opts.search_rounds.max(1)
     };
@@ -627,6 +711,7 @@ pub fn solve_widened(
             cache.insert((r, m, n), c);
         }
         let mut failed = false;
+        let mut first_ban = usize::MAX;
         for w in live.windows(2) {
             let (Some(m), Some(n)) = (chosen[w[0]], chosen[w[1]]) else {
                 continue;
@@ -636,13 +721,16 @@ pub fn solve_widened(
                 if (c.jump || c.collision) && !banned.contains_key(&key) {
                     banned.insert(key, ());
                     failed = true;
+                    first_ban = first_ban.min(w[1]);
                 }
             }
         }
         if !failed || round + 1 == rounds {
             break;
         }
-        chosen = dp(&nodes, rungs, &inv_speed, &banned, opts);
+        chosen = dp.run(
+            first_ban, &nodes, rungs, &inv_speed, &banned, opts, ctx.pivot,
+        );
     }
     // Every edge of the final path has been checked (from the cache, or now).
     let mut edges = vec![None; rungs.len()];

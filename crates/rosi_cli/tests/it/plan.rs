@@ -115,12 +115,26 @@ fn plan_a_mesh_file_from_shape() {
     let t = TestDir::new();
     t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.stl"])
         .expect_code(0);
-    // (--allow-partial: in the default cell a few cube moves still collide; see issue 7.)
-    let r = t
-        .run(&["plan", "--workpiece", "cube.stl", "--allow-partial"])
-        .expect_code(0);
+    // Without --allow-partial: the whole cube is planned in the default cell (its far-face
+    // bottom stroke once collided in every configuration, until split targets could back off).
+    let r = t.run(&["plan", "--workpiece", "cube.stl"]).expect_code(0);
     assert!(r.stdout.contains("200 × 200 × 200 mm"), "{}", r.stdout);
     let rep = t.json("out/cube/report.json");
+    assert_eq!(
+        rep["feasibility"]["feasible"], true,
+        "{}",
+        rep["feasibility"]
+    );
+    for task in ["T_ROB1", "T_ROB2"] {
+        let m = t.json(&format!("out/cube/{task}/motion.json"));
+        let bad: Vec<_> = m["moves"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|m| m["reachable"] != true || m["collision_free"] != true)
+            .collect();
+        assert!(bad.is_empty(), "{task}: {bad:?}");
+    }
     assert_eq!(rep["workpiece"]["kind"], "mesh");
     assert_eq!(rep["workpiece"]["input"]["triangles"], 1200);
     assert_eq!(rep["workpiece"]["prepared"]["closed"], true);

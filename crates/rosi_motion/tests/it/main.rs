@@ -270,6 +270,69 @@ fn blocked_targets_are_reached_tilted_about_the_aim_point() {
     assert!(tilted > 0);
 }
 
+#[test]
+fn split_strokes_back_off_where_no_tilt_clears_the_part() {
+    let project = Project::default();
+    let path = rob1_path(vec![stroke(
+        (0..=30)
+            .map(|i| down_point(0.0, -0.15 + 0.01 * f64::from(i), 0.85))
+            .collect(),
+    )]);
+    let check = FarMiddle(&project);
+    let opts = MotionOptions {
+        free_angle_step: 60f64.to_radians(),
+        tilt_azimuths: 4,
+        ..MotionOptions::default()
+    };
+    let plan = plan_robot(&project, 0, &path, &check, &opts).unwrap();
+    assert_eq!(
+        plan.colliding,
+        0,
+        "{:?}",
+        plan.moves.iter().find(|m| !m.collision_free)
+    );
+    assert!(plan.unreachable.is_empty());
+    let mut backed_off = 0;
+    for m in plan.moves.iter().filter(|m| m.tool_on) {
+        let f = m.target.pose;
+        let z = f.rotation * Vector3::z();
+        let p = f.translation.vector;
+        // Where the tool axis meets the stroke's plane z = 0.85: on the stroke, at the
+        // stand-off or backed off by 20 % or 40 % of it.
+        let d = (0.85 - p.z) / z.z;
+        let aim = p + z * d;
+        assert!(aim.x.abs() < 1e-6, "aim {aim:?} off the stroke");
+        assert!(
+            [0.15, 0.18, 0.21].iter().any(|s| (d - s).abs() < 1e-6),
+            "gun {d} m from the aim point"
+        );
+        if aim.y.abs() <= 0.05 {
+            assert!(d > 0.175, "not backed off in the band: {d} m");
+            backed_off += 1;
+        }
+    }
+    assert!(backed_off > 0);
+    // Without backing off the same stroke collides.
+    let fixed = MotionOptions {
+        max_backoff: 0.0,
+        ..opts
+    };
+    let plan = plan_robot(&project, 0, &path, &check, &fixed).unwrap();
+    assert!(plan.colliding > 0);
+}
+
+/// Forbids every pose whose TCP is within 50 mm of y = 0 and closer than 175 mm to the line
+/// x = 0, z = 0.85 m (a stroke along y): over the middle of the stroke only a gun backed off
+/// from the 150 mm stand-off is free, whatever its tilt.
+struct FarMiddle<'a>(&'a Project);
+
+impl rosi_motion::CollisionCheck for FarMiddle<'_> {
+    fn pose_free(&self, robot: usize, j: &Joints) -> bool {
+        let p = tcp_of(self.0, robot, j).translation.vector;
+        p.y.abs() > 0.05 || p.x.hypot(p.z - 0.85) >= 0.175
+    }
+}
+
 /// Forbids every pose whose tool z is within 15° of straight down while the point 150 mm
 /// ahead of the TCP (the aim point at the stand-off) is within 50 mm of y = 0 on the plane
 /// z = 0.85 m (a band across the middle of a stroke along y).
@@ -297,10 +360,13 @@ fn colliding_strokes_are_split_and_turn_the_spray_along_them() {
     )]);
     let check = NoVerticalMiddle(&project);
     // Coarser free rotations and tilt directions than the defaults keep the test quick
-    // (this predicate leaves almost every tilted node free).
+    // (this predicate leaves almost every tilted node free). No back-off: the predicate
+    // would let a gun backed off straight up through (its aim 150 mm ahead is off the
+    // stroke), and that is tested on its own below.
     let opts = MotionOptions {
         free_angle_step: 60f64.to_radians(),
         tilt_azimuths: 4,
+        max_backoff: 0.0,
         ..MotionOptions::default()
     };
     let plan = plan_robot(&project, 0, &path, &check, &opts).unwrap();
