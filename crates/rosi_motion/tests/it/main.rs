@@ -270,21 +270,32 @@ fn blocked_targets_are_reached_tilted_about_the_aim_point() {
     assert!(tilted > 0);
 }
 
-#[test]
-fn split_strokes_back_off_where_no_tilt_clears_the_part() {
-    let project = Project::default();
+/// One straight stroke along y over the table at z = 0.85 m, spray straight down (reduced to a
+/// single move), and search options with coarser free rotations and tilt directions than the
+/// defaults, which keep the tests quick.
+fn stroke_along_y() -> (TaskPath, MotionOptions) {
     let path = rob1_path(vec![stroke(
         (0..=30)
             .map(|i| down_point(0.0, -0.15 + 0.01 * f64::from(i), 0.85))
             .collect(),
     )]);
-    let check = FarMiddle(&project);
     let opts = MotionOptions {
         free_angle_step: 60f64.to_radians(),
         tilt_azimuths: 4,
         ..MotionOptions::default()
     };
-    let plan = plan_robot(&project, 0, &path, &check, &opts).unwrap();
+    (path, opts)
+}
+
+/// The plan of robot 1 for `path`, which must be complete: every target reached, no move
+/// colliding.
+fn complete_plan(
+    project: &Project,
+    path: &TaskPath,
+    check: &dyn rosi_motion::CollisionCheck,
+    opts: &MotionOptions,
+) -> rosi_motion::RobotPlan {
+    let plan = plan_robot(project, 0, path, check, opts).unwrap();
     assert_eq!(
         plan.colliding,
         0,
@@ -292,6 +303,15 @@ fn split_strokes_back_off_where_no_tilt_clears_the_part() {
         plan.moves.iter().find(|m| !m.collision_free)
     );
     assert!(plan.unreachable.is_empty());
+    plan
+}
+
+#[test]
+fn split_strokes_back_off_where_no_tilt_clears_the_part() {
+    let project = Project::default();
+    let (path, opts) = stroke_along_y();
+    let check = FarMiddle(&project);
+    let plan = complete_plan(&project, &path, &check, &opts);
     let mut backed_off = 0;
     for m in plan.moves.iter().filter(|m| m.tool_on) {
         let f = m.target.pose;
@@ -351,32 +371,16 @@ impl rosi_motion::CollisionCheck for NoVerticalMiddle<'_> {
 #[test]
 fn colliding_strokes_are_split_and_turn_the_spray_along_them() {
     let project = Project::default();
-    // One straight stroke along y over the table, spray straight down: reduced to a single
-    // move whose middle is blocked for every untilted (and 10°-tilted) configuration.
-    let path = rob1_path(vec![stroke(
-        (0..=30)
-            .map(|i| down_point(0.0, -0.15 + 0.01 * f64::from(i), 0.85))
-            .collect(),
-    )]);
+    // The stroke's middle is blocked for every untilted (and 10°-tilted) configuration.
+    let (path, opts) = stroke_along_y();
     let check = NoVerticalMiddle(&project);
-    // Coarser free rotations and tilt directions than the defaults keep the test quick
-    // (this predicate leaves almost every tilted node free). No back-off: the predicate
-    // would let a gun backed off straight up through (its aim 150 mm ahead is off the
-    // stroke), and that is tested on its own below.
+    // No back-off: the predicate would let a gun backed off straight up through (its aim
+    // 150 mm ahead is off the stroke); backing off has its own test.
     let opts = MotionOptions {
-        free_angle_step: 60f64.to_radians(),
-        tilt_azimuths: 4,
         max_backoff: 0.0,
-        ..MotionOptions::default()
+        ..opts
     };
-    let plan = plan_robot(&project, 0, &path, &check, &opts).unwrap();
-    assert_eq!(
-        plan.colliding,
-        0,
-        "{:?}",
-        plan.moves.iter().find(|m| !m.collision_free)
-    );
-    assert!(plan.unreachable.is_empty());
+    let plan = complete_plan(&project, &path, &check, &opts);
     let on: Vec<_> = plan.moves.iter().filter(|m| m.tool_on).collect();
     assert!(
         on.len() > 2,
