@@ -152,16 +152,12 @@ fn patch_near(world: &TriMesh, seg: &Segmentation, p: &Point3) -> Option<u32> {
         .map(|PatchId(id)| id)
 }
 
-fn kind_of(reason: &str) -> ReasonKind {
-    let r = reason.to_ascii_lowercase();
-    if r.contains("collide") {
-        ReasonKind::Collision
-    } else if r.contains("limit") {
-        ReasonKind::JointLimits
-    } else if r.contains("out of reach") || r.contains("workspace") {
-        ReasonKind::OutOfReach
-    } else {
-        ReasonKind::Other
+fn kind_of(kind: rosi_motion::UnreachableKind) -> ReasonKind {
+    match kind {
+        rosi_motion::UnreachableKind::Collision => ReasonKind::Collision,
+        rosi_motion::UnreachableKind::OutOfReach => ReasonKind::OutOfReach,
+        rosi_motion::UnreachableKind::JointLimits => ReasonKind::JointLimits,
+        rosi_motion::UnreachableKind::Other => ReasonKind::Other,
     }
 }
 
@@ -298,7 +294,7 @@ pub fn assess(f: &Findings<'_>) -> Feasibility {
         };
         for u in &plan.unreachable {
             add(
-                kind_of(&u.reason),
+                kind_of(u.kind),
                 per_target(u.segment) * spacing,
                 patch_of(u.segment),
                 format!(
@@ -363,20 +359,26 @@ mod tests {
     use super::*;
 
     #[test]
-    fn reasons_are_classified_by_their_words() {
+    fn unreachable_targets_are_classified_by_their_kind_not_their_words() {
+        use rosi_motion::UnreachableKind as U;
+        let ik = |e: rosi_robot::IkError| kind_of(U::of_ik(&e));
         assert_eq!(
-            kind_of("every one of 54 configurations collides: robot 1 link 3 hits the workpiece"),
-            ReasonKind::Collision
-        );
-        assert_eq!(
-            kind_of("out of reach: the wrist centre is 23.7 mm outside the workspace"),
+            ik(rosi_robot::IkError::OutOfReach { excess_m: 0.02 }),
             ReasonKind::OutOfReach
         );
         assert_eq!(
-            kind_of("axis 5 beyond its joint limits"),
+            ik(rosi_robot::IkError::JointLimit {
+                axis: 5,
+                value_rad: 2.5,
+                min_rad: -2.0,
+                max_rad: 2.0
+            }),
             ReasonKind::JointLimits
         );
-        assert_eq!(kind_of("no IK solution"), ReasonKind::Other);
+        assert_eq!(ik(rosi_robot::IkError::NonFinitePose), ReasonKind::Other);
+        assert_eq!(kind_of(U::Collision), ReasonKind::Collision);
+        // Records of older motion files carry no kind.
+        assert_eq!(kind_of(U::default()), ReasonKind::Other);
     }
 
     #[test]

@@ -354,6 +354,36 @@ pub struct PlannedMove {
     pub duration: f64,
 }
 
+/// Why a target has no configuration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UnreachableKind {
+    /// Configurations exist, and every one collides (or the fixed pose does).
+    Collision,
+    /// The wrist centre lies outside the arm's workspace (or no IK solution at all).
+    OutOfReach,
+    /// Solutions exist, but each is outside the axis limits (or the coupled J3 − J2 limit).
+    JointLimits,
+    /// Anything else (a non-finite pose, no solution with the wanted confdata, an internal
+    /// inconsistency).
+    #[default]
+    Other,
+}
+
+impl UnreachableKind {
+    /// The kind of an IK failure.
+    #[must_use]
+    pub fn of_ik(e: &rosi_robot::IkError) -> Self {
+        match e {
+            rosi_robot::IkError::OutOfReach { .. } => Self::OutOfReach,
+            rosi_robot::IkError::JointLimit { .. } | rosi_robot::IkError::CoupledLimit { .. } => {
+                Self::JointLimits
+            }
+            _ => Self::Other,
+        }
+    }
+}
+
 /// A target that no configuration reaches.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Unreachable {
@@ -361,8 +391,11 @@ pub struct Unreachable {
     pub segment: Option<usize>,
     /// The TCP position in the world (m).
     pub position: Point3,
-    /// Why.
+    /// Why, in words.
     pub reason: String,
+    /// Why, as a kind (for grouping; the words say more).
+    #[serde(default)]
+    pub kind: UnreachableKind,
 }
 
 /// The planned program of one robot.

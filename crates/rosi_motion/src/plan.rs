@@ -715,12 +715,13 @@ pub fn plan_robot_cached(
                 }
             }
         }
-        for (spec_i, reason) in specs[r..=last].iter().zip(&sol.reasons[r..=last]) {
-            if let Some(reason) = reason {
+        for (i, spec_i) in specs.iter().enumerate().take(last + 1).skip(r) {
+            if let Some(reason) = &sol.reasons[i] {
                 unreachable.push(Unreachable {
                     segment: spec_i.segment,
                     position: spec_i.rung.frame.translation.vector.into(),
                     reason: reason.clone(),
+                    kind: sol.kinds.get(i).copied().flatten().unwrap_or_default(),
                 });
             }
         }

@@ -14,7 +14,7 @@ use rosi_core::math::{Point3, Pose, UnitQuaternion, Vector3};
 use rosi_robot::{ConfData, IkError, IkSolutions, Joints, RobotModel};
 
 use crate::targets::{circle_through, rotate_about_z};
-use crate::{CollisionCheck, MotionOptions};
+use crate::{CollisionCheck, MotionOptions, UnreachableKind};
 
 /// How a rung is reached from the one before.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -115,6 +115,8 @@ pub struct Solution {
     pub chosen: Vec<Option<Node>>,
     /// Per unreachable rung: why.
     pub reasons: Vec<Option<String>>,
+    /// Per unreachable rung: why, as a kind.
+    pub kinds: Vec<Option<UnreachableKind>>,
     /// Per rung with a chosen node except the first: the check of the edge into it from the
     /// previous reachable rung.
     pub edges: Vec<Option<EdgeCheck>>,
@@ -137,6 +139,9 @@ pub fn free_angles(opts: &MotionOptions) -> Vec<f64> {
     out
 }
 
+/// Per rung: its free nodes, or why it has none.
+type RungNodes = (Vec<Node>, Option<(UnreachableKind, String)>);
+
 fn reason_of(e: &IkError) -> String {
     e.to_string()
 }
@@ -148,7 +153,7 @@ fn build_nodes(
     coll: &dyn CollisionCheck,
     opts: &MotionOptions,
     widen: &[u8],
-) -> Vec<(Vec<Node>, Option<String>)> {
+) -> Vec<RungNodes> {
     let angles = free_angles(opts);
     let all_tilts = tilts_up_to(opts, opts.max_tilt.max(opts.max_tilt_split));
     let base_levels = tilt_levels(opts, opts.max_tilt);
@@ -176,7 +181,7 @@ fn build_nodes(
                         || "the fixed pose collides".to_owned(),
                         |w| format!("the fixed pose collides: {w}"),
                     );
-                    (Vec::new(), Some(reason))
+                    (Vec::new(), Some((UnreachableKind::Collision, reason)))
                 };
             }
             let mut nodes = Vec::new();
@@ -247,6 +252,7 @@ fn build_nodes(
             }
             let reason = if nodes.is_empty() {
                 Some(if !colliding.is_empty() {
+                    let kind = UnreachableKind::Collision;
                     let mut hits: std::collections::BTreeMap<String, usize> = Default::default();
                     for j in &colliding {
                         if let Some(what) = coll.collision_of(ctx.index, j) {
@@ -263,15 +269,24 @@ fn build_nodes(
                         .map(|(w, n)| format!("{w} ({n})"))
                         .collect();
                     if what.is_empty() {
-                        format!("every one of {colliding} configurations collides")
+                        (
+                            kind,
+                            format!("every one of {colliding} configurations collides"),
+                        )
                     } else {
-                        format!(
-                            "every one of {colliding} configurations collides: {}",
-                            what.join(", ")
+                        (
+                            kind,
+                            format!(
+                                "every one of {colliding} configurations collides: {}",
+                                what.join(", ")
+                            ),
                         )
                     }
                 } else {
-                    first_err.map_or_else(|| "no IK solution".to_owned(), |e| reason_of(&e))
+                    first_err.map_or_else(
+                        || (UnreachableKind::Other, "no IK solution".to_owned()),
+                        |e| (UnreachableKind::of_ik(&e), reason_of(&e)),
+                    )
                 })
             } else {
                 None
@@ -323,7 +338,7 @@ struct Dp {
 }
 
 impl Dp {
-    fn new(nodes: &[(Vec<Node>, Option<String>)]) -> Self {
+    fn new(nodes: &[RungNodes]) -> Self {
         let live: Vec<usize> = (0..nodes.len())
             .filter(|&r| !nodes[r].0.is_empty())
             .collect();
@@ -340,7 +355,7 @@ impl Dp {
     fn run(
         &mut self,
         from: usize,
-        nodes: &[(Vec<Node>, Option<String>)],
+        nodes: &[RungNodes],
         rungs: &[Rung],
         inv_speed: &[f64; 6],
         banned: &Banned,
@@ -763,10 +778,18 @@ pub fn solve_widened(
         .enumerate()
         .map(|(r, c)| c.map(|i| nodes[r].0[i as usize]))
         .collect();
-    let reasons = nodes.iter().map(|(_, r)| r.clone()).collect();
+    let reasons = nodes
+        .iter()
+        .map(|(_, r)| r.as_ref().map(|(_, t)| t.clone()))
+        .collect();
+    let kinds = nodes
+        .iter()
+        .map(|(_, r)| r.as_ref().map(|(k, _)| *k))
+        .collect();
     Solution {
         chosen: chosen_nodes,
         reasons,
+        kinds,
         edges,
     }
 }
@@ -775,7 +798,7 @@ pub fn solve_widened(
 /// end (the reference frames' positions, which the free rotation does not move).
 fn arc_circle(
     rungs: &[Rung],
-    nodes: &[(Vec<Node>, Option<String>)],
+    nodes: &[RungNodes],
     chosen: &[Option<u32>],
     r: usize,
     _ctx: &RobotContext<'_>,
