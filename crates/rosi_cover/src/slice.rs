@@ -3,6 +3,8 @@
 
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use rosi_core::math::{Point3, Vector3};
 use rosi_core::mesh::{EdgeKey, TriMesh};
 use rosi_core::FaceId;
@@ -53,47 +55,59 @@ impl CutLine {
 ///
 /// Cost: one pass over the vertices and faces plus the faces each plane crosses (faces are
 /// bucketed by the planes their extent along `dir` spans; `planes` should be sorted for that,
-/// unsorted planes still give the right lines).
+/// unsorted planes still give the right lines, each plane then testing every face that
+/// crosses any). The pass and the planes run in parallel; the result does not depend on it.
 #[must_use]
 pub fn slice(mesh: &TriMesh, faces: &[FaceId], dir: &Vector3, planes: &[f64]) -> Vec<Vec<CutLine>> {
-    let mut out = vec![Vec::new(); planes.len()];
     if planes.is_empty() || faces.is_empty() {
-        return out;
+        return vec![Vec::new(); planes.len()];
     }
     let pos = mesh.positions();
-    let height: Vec<f64> = pos.iter().map(|p| p.coords.dot(dir)).collect();
+    let height: Vec<f64> = pos.par_iter().map(|p| p.coords.dot(dir)).collect();
     let sorted = planes.windows(2).all(|w| w[0] <= w[1]);
-    let mut buckets: Vec<Vec<FaceId>> = vec![Vec::new(); planes.len()];
-    for &f in faces {
-        let [a, b, c] = mesh.face(f);
-        let (ha, hb, hc) = (height[a.idx()], height[b.idx()], height[c.idx()]);
-        let lo = ha.min(hb).min(hc);
-        let hi = ha.max(hb).max(hc);
-        if sorted {
-            // Planes with lo < c ≤ hi can cross (a plane at lo leaves all vertices above it).
-            let first = planes.partition_point(|&c| c <= lo);
-            let last = planes.partition_point(|&c| c <= hi);
-            for bucket in &mut buckets[first..last] {
-                bucket.push(f);
-            }
-        } else {
-            for (k, &c) in planes.iter().enumerate() {
-                if lo < c && c <= hi {
-                    buckets[k].push(f);
+    // Per face the planes it may cross, in parallel (face order kept): those with
+    // lo < c ≤ hi (a plane at lo leaves all vertices above it).
+    let spans: Vec<(FaceId, usize, usize)> = faces
+        .par_iter()
+        .filter_map(|&f| {
+            let [a, b, c] = mesh.face(f);
+            let (ha, hb, hc) = (height[a.idx()], height[b.idx()], height[c.idx()]);
+            let lo = ha.min(hb).min(hc);
+            let hi = ha.max(hb).max(hc);
+            if sorted {
+                // Most faces lie between two planes: one search tells.
+                let first = planes.partition_point(|&c| c <= lo);
+                if planes.get(first).is_none_or(|&c| c > hi) {
+                    return None;
                 }
+                let last = first + planes[first..].partition_point(|&c| c <= hi);
+                Some((f, first, last))
+            } else {
+                planes
+                    .iter()
+                    .any(|&c| lo < c && c <= hi)
+                    .then_some((f, 0, planes.len()))
             }
+        })
+        .collect();
+    let mut buckets: Vec<Vec<FaceId>> = vec![Vec::new(); planes.len()];
+    for &(f, first, last) in &spans {
+        for bucket in &mut buckets[first..last] {
+            bucket.push(f);
         }
     }
-    for (k, bucket) in buckets.iter().enumerate() {
-        out[k] = slice_one(mesh, &height, bucket, planes[k]);
-    }
-    out
+    buckets
+        .par_iter()
+        .zip(planes)
+        .map(|(bucket, &c)| slice_one(mesh, &height, bucket, c))
+        .collect()
 }
 
-/// One crossing segment of a face: the face and its two crossed edges.
+/// One crossing segment of a face: the face, its two crossed edges and its unit normal.
 struct Crossing {
     face: FaceId,
     edges: [EdgeKey; 2],
+    normal: Vector3,
 }
 
 fn slice_one(mesh: &TriMesh, height: &[f64], faces: &[FaceId], c: f64) -> Vec<CutLine> {
@@ -104,17 +118,21 @@ fn slice_one(mesh: &TriMesh, height: &[f64], faces: &[FaceId], c: f64) -> Vec<Cu
         if above[0] == above[1] && above[1] == above[2] {
             continue;
         }
-        let mut edges = Vec::with_capacity(2);
+        // Exactly two of the three edges change sides.
+        let mut edges = [EdgeKey::new(v[0], v[1]); 2];
+        let mut k = 0;
         for i in 0..3 {
             let j = (i + 1) % 3;
-            if above[i] != above[j] {
-                edges.push(EdgeKey::new(v[i], v[j]));
+            if above[i] != above[j] && k < 2 {
+                edges[k] = EdgeKey::new(v[i], v[j]);
+                k += 1;
             }
         }
-        if let [e0, e1] = edges[..] {
+        if k == 2 {
             segs.push(Crossing {
                 face: f,
-                edges: [e0, e1],
+                edges,
+                normal: mesh.face_normal(f).unwrap_or_else(Vector3::zeros),
             });
         }
     }
@@ -146,9 +164,7 @@ fn slice_one(mesh: &TriMesh, height: &[f64], faces: &[FaceId], c: f64) -> Vec<Cu
         let mut n = Vector3::zeros();
         if let Some(slot) = by_edge.get(&e) {
             for &i in slot.iter().filter(|&&i| i != usize::MAX) {
-                n += mesh
-                    .face_normal(segs[i].face)
-                    .unwrap_or_else(Vector3::zeros);
+                n += segs[i].normal;
             }
         }
         n.try_normalize(1e-300).unwrap_or_else(Vector3::z)
