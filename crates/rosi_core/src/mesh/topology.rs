@@ -53,21 +53,37 @@ impl Topology {
             nf <= (u32::MAX / 3) as usize,
             "too many faces for the topology"
         );
-        // (edge key, half-edge index = 3 f + corner), sorted by key then half-edge.
-        let mut half: Vec<(u64, u32)> = faces
-            .par_iter()
-            .enumerate()
-            .flat_map_iter(|(fi, f)| {
-                #[expect(
-                    clippy::cast_possible_truncation,
-                    reason = "nf ≤ u32::MAX / 3 (asserted)"
-                )]
-                let base = 3 * fi as u32;
-                (0..3).map(move |i| (EdgeKey::new(f[i], f[(i + 1) % 3]).packed(), base + i as u32))
-            })
-            .collect();
-        half.par_sort_unstable();
-
+        // (edge key, half-edge index = 3 f + corner), sorted by key then half-edge: a counting
+        // sort by the key's first (smaller) vertex, half-edges in index order, then each
+        // vertex's few half-edges sorted by the second vertex.
+        let nv = mesh.vertex_count();
+        let key_of = |f: &[VertexId; 3], i: usize| EdgeKey::new(f[i], f[(i + 1) % 3]);
+        let mut start = vec![0u32; nv + 1];
+        for f in faces {
+            for i in 0..3 {
+                start[key_of(f, i).a.idx() + 1] += 1;
+            }
+        }
+        for v in 0..nv {
+            start[v + 1] += start[v];
+        }
+        let mut next = start.clone();
+        let mut half: Vec<(u64, u32)> = vec![(0, 0); 3 * nf];
+        for (fi, f) in faces.iter().enumerate() {
+            #[expect(
+                clippy::cast_possible_truncation,
+                reason = "nf ≤ u32::MAX / 3 (asserted)"
+            )]
+            let base = 3 * fi as u32;
+            for i in 0..3 {
+                let k = key_of(f, i);
+                let slot = &mut next[k.a.idx()];
+                half[*slot as usize] = (k.packed(), base + i as u32);
+                *slot += 1;
+            }
+        }
+        half.par_chunk_by_mut(|a, b| a.0 >> 32 == b.0 >> 32)
+            .for_each(<[(u64, u32)]>::sort_unstable);
         let mut edges = Vec::with_capacity(half.len() / 2 + 1);
         let mut face_edges = vec![[EdgeId(0); 3]; nf];
         let mut edge_face_offsets = Vec::with_capacity(half.len() / 2 + 2);
@@ -508,5 +524,61 @@ mod tests {
         assert_eq!(t.non_manifold_vertices(), vec![VertexId(0)]);
         assert_eq!(t.components().1, 2);
         assert_eq!(t.boundary_loops().len(), 2);
+    }
+
+    #[test]
+    fn edges_come_in_key_order_with_their_faces_in_index_order() {
+        // A strip of faces with shuffled vertex numbers, one edge shared by three faces, and
+        // faces listed out of vertex order: the same ids as a sort of every half-edge.
+        let n = 40u32;
+        let perm = |i: u32| (i * 17 + 5) % (2 * n + 2);
+        let mut pos = Vec::new();
+        for i in 0..=2 * n + 1 {
+            pos.push(Point3::new(f64::from(i), f64::from(i % 3), 0.0));
+        }
+        let mut faces = Vec::new();
+        for i in 0..n {
+            let (a, b, c, d) = (
+                perm(2 * i),
+                perm(2 * i + 1),
+                perm(2 * i + 2),
+                perm(2 * i + 3),
+            );
+            faces.push([a, b, c]);
+            faces.push([c, b, d]);
+        }
+        faces.push([perm(0), perm(1), perm(5)]);
+        faces.push([perm(1), perm(0), perm(7)]);
+        let m = TriMesh::from_arrays(pos, faces.clone()).unwrap();
+        let t = Topology::build(&m);
+        let mut half: Vec<(EdgeKey, u32)> = Vec::new();
+        for (fi, f) in faces.iter().enumerate() {
+            for i in 0..3 {
+                let k = EdgeKey::new(VertexId(f[i]), VertexId(f[(i + 1) % 3]));
+                half.push((k, u32::try_from(fi).unwrap()));
+            }
+        }
+        half.sort_unstable_by_key(|&(k, f)| (k.packed(), f));
+        let mut keys: Vec<EdgeKey> = half.iter().map(|h| h.0).collect();
+        keys.dedup();
+        assert_eq!(t.edges(), &keys[..]);
+        for (e, k) in keys.iter().enumerate() {
+            let want: Vec<FaceId> = half
+                .iter()
+                .filter(|h| h.0 == *k)
+                .map(|h| FaceId(h.1))
+                .collect();
+            assert_eq!(t.edge_faces(EdgeId::from_idx(e)), &want[..], "edge {k:?}");
+        }
+        for (fi, f) in faces.iter().enumerate() {
+            for (i, e) in t
+                .face_edges(FaceId(u32::try_from(fi).unwrap()))
+                .iter()
+                .enumerate()
+            {
+                let k = EdgeKey::new(VertexId(f[i]), VertexId(f[(i + 1) % 3]));
+                assert_eq!(t.edge(*e), k);
+            }
+        }
     }
 }
