@@ -179,8 +179,9 @@ pub struct MotionOptions {
     /// steps of this fraction of the stand-off, each with those tilts (the aim point kept;
     /// the film there is thinner and wider, which the coating model and the levelling see):
     /// where no tilt clears the part, e.g. the bottom of the far side of a box, whose arm
-    /// reaches over the top edge only with the gun farther out. In the search a back-off costs like a tilt of
-    /// 1 rad per stand-off ([`MotionOptions::tilt_cost`]; 20 % as an 11° tilt). Default 0.2.
+    /// reaches over the top edge only with the gun farther out. In the search a back-off
+    /// costs like a tilt of 1 rad per stand-off ([`MotionOptions::tilt_cost`]; 20 % as an
+    /// 11° tilt). Default 0.2.
     pub backoff_step: f64,
     /// Largest back-off, a fraction of the stand-off; 0 disables. Default 0.4 (a 150 mm
     /// stand-off becomes at most 210 mm).
@@ -360,12 +361,12 @@ pub struct PlannedMove {
 pub enum UnreachableKind {
     /// Configurations exist, and every one collides (or the fixed pose does).
     Collision,
-    /// The wrist centre lies outside the arm's workspace (or no IK solution at all).
+    /// The wrist centre lies outside the arm's workspace.
     OutOfReach,
     /// Solutions exist, but each is outside the axis limits (or the coupled J3 − J2 limit).
     JointLimits,
-    /// Anything else (a non-finite pose, no solution with the wanted confdata, an internal
-    /// inconsistency).
+    /// Anything else (a non-finite pose, no solution with the wanted confdata, no IK solution
+    /// without a named cause, an internal inconsistency).
     #[default]
     Other,
 }

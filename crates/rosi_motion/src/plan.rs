@@ -33,8 +33,9 @@ struct Spec {
     tool_on: bool,
     segment: Option<usize>,
     speed: SpeedRef,
-    /// The spec of the program as first built ([`build_specs`]) this one comes from (itself,
-    /// or the move a repair split or changed); `None` for targets a repair added.
+    /// The index of the spec of the program as first built ([`build_specs`], numbered by
+    /// `plan_robot_cached`) this one comes from (itself, or the move a repair split or
+    /// changed); `None` for targets a repair added.
     origin: Option<usize>,
 }
 
@@ -202,9 +203,6 @@ fn build_specs(
         .collect();
     let Some(first) = segs.first().and_then(|(_, s)| s.points.first()) else {
         specs.push(home_spec);
-        for (i, s) in specs.iter_mut().enumerate() {
-            s.origin = Some(i);
-        }
         return specs;
     };
     // Tool x starts pointing away from the robot base (horizontally), then is transported.
@@ -320,9 +318,6 @@ fn build_specs(
         ));
     }
     specs.push(home_spec);
-    for (i, s) in specs.iter_mut().enumerate() {
-        s.origin = Some(i);
-    }
     specs
 }
 
@@ -527,6 +522,52 @@ fn faults(sol: &search::Solution) -> usize {
     bad_edges + sol.chosen.iter().filter(|c| c.is_none()).count()
 }
 
+/// The configuration search over `built` and its repairs: colliding joint moves go over the
+/// part, colliding moves get tilted end targets, colliding tool-on straight moves are split.
+/// Each repair is solved again and kept only when it has fewer faults (the tilt levels the
+/// kept solution was solved with come along, for the next repair).
+fn search_repaired(
+    ctx: &RobotContext<'_>,
+    built: &[Spec],
+    path: &TaskPath,
+    coll: &dyn CollisionCheck,
+    opts: &MotionOptions,
+) -> (Vec<Spec>, search::Solution) {
+    let specs = built.to_vec();
+    let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
+    let sol = search::solve(ctx, &rungs, coll, opts);
+    let better = |current: (Vec<Spec>, search::Solution, Vec<u8>),
+                  candidate: Option<(Vec<Spec>, Vec<u8>)>| {
+        let Some((specs2, widen)) = candidate else {
+            return current;
+        };
+        let rungs: Vec<Rung> = specs2.iter().map(|s| s.rung).collect();
+        let sol2 = search::solve_widened(ctx, &rungs, coll, opts, &widen);
+        if faults(&sol2) < faults(&current.1) {
+            (specs2, sol2, widen)
+        } else {
+            current
+        }
+    };
+    // Joint moves that collide go over the part instead.
+    let detoured = detour_specs(&specs, &sol, path, opts).map(|d| (d, Vec::new()));
+    let (specs, sol, _) = better((specs, sol, Vec::new()), detoured);
+    // Moves that still collide: their end targets get tilted alternatives.
+    let mut widen = vec![0u8; specs.len()];
+    for (r, e) in sol.edges.iter().enumerate() {
+        if e.as_ref().is_some_and(|e| e.collision) {
+            widen[r] = 1;
+            widen[r.saturating_sub(1)] = 1;
+        }
+    }
+    let widened = widen.iter().any(|&w| w > 0).then(|| (specs.clone(), widen));
+    let (specs, sol, widen) = better((specs, sol, Vec::new()), widened);
+    // Tool-on straight moves that still collide: split, with the spray free to turn along them.
+    let split = split_specs(&specs, &sol, &widen, opts);
+    let (specs, sol, _) = better((specs, sol, widen), split);
+    (specs, sol)
+}
+
 /// Plan the program of robot `robot` (index into `project.robots`) for `path`.
 ///
 /// # Errors
@@ -594,51 +635,21 @@ pub fn plan_robot_cached(
         angle_deviation: opts.angle_deviation,
         ..ReduceOptions::default()
     };
-    let built = build_specs(path, model.home(), &setup.base, &reduce_opts, opts);
-    let cached = cache.and_then(|c| c.get(robot, &built));
-    let (specs, sol) = if let Some(hit) = cached {
-        hit
-    } else {
-        let specs = built.clone();
-        let rungs: Vec<Rung> = specs.iter().map(|s| s.rung).collect();
-        let sol = search::solve(&ctx, &rungs, coll, opts);
-        // Each repair below is solved again and kept only when it has fewer faults.
-        // (The tilt levels the kept solution was solved with come along, for the next repair.)
-        let better = |current: (Vec<Spec>, search::Solution, Vec<u8>),
-                      candidate: Option<(Vec<Spec>, Vec<u8>)>| {
-            let Some((specs2, widen)) = candidate else {
-                return current;
-            };
-            let rungs: Vec<Rung> = specs2.iter().map(|s| s.rung).collect();
-            let sol2 = search::solve_widened(&ctx, &rungs, coll, opts, &widen);
-            if faults(&sol2) < faults(&current.1) {
-                (specs2, sol2, widen)
-            } else {
-                current
+    let mut built = build_specs(path, model.home(), &setup.base, &reduce_opts, opts);
+    for (i, s) in built.iter_mut().enumerate() {
+        s.origin = Some(i);
+    }
+    let (specs, sol) = match cache.and_then(|c| c.get(robot, &built)) {
+        Some(hit) => hit,
+        None => {
+            let (specs, sol) = search_repaired(&ctx, &built, path, coll, opts);
+            if let Some(c) = cache {
+                c.put(robot, built, &specs, &sol);
             }
-        };
-        // Joint moves that collide go over the part instead.
-        let detoured = detour_specs(&specs, &sol, path, opts).map(|d| (d, Vec::new()));
-        let (specs, sol, _) = better((specs, sol, Vec::new()), detoured);
-        // Moves that still collide: their end targets get tilted alternatives.
-        let mut widen = vec![0u8; specs.len()];
-        for (r, e) in sol.edges.iter().enumerate() {
-            if e.as_ref().is_some_and(|e| e.collision) {
-                widen[r] = 1;
-                widen[r.saturating_sub(1)] = 1;
-            }
+            (specs, sol)
         }
-        let widened = widen.iter().any(|&w| w > 0).then(|| (specs.clone(), widen));
-        let (specs, sol, widen) = better((specs, sol, Vec::new()), widened);
-        // Tool-on straight moves that still collide: split, with the spray free to turn along them.
-        let split = split_specs(&specs, &sol, &widen, opts);
-        let (specs, sol, _) = better((specs, sol, widen), split);
-        if let Some(c) = cache {
-            c.put(robot, built, &specs, &sol);
-        }
-        (specs, sol)
     };
-    if let Some(reason) = sol.reasons.first().cloned().flatten() {
+    if let Some((_, reason)) = sol.reasons.first().cloned().flatten() {
         return Err(MotionError::Home {
             task: setup.task.clone(),
             reason,
@@ -715,13 +726,13 @@ pub fn plan_robot_cached(
                 }
             }
         }
-        for (i, spec_i) in specs.iter().enumerate().take(last + 1).skip(r) {
-            if let Some(reason) = &sol.reasons[i] {
+        for (spec_i, reason) in specs[r..=last].iter().zip(&sol.reasons[r..=last]) {
+            if let Some((kind, reason)) = reason {
                 unreachable.push(Unreachable {
                     segment: spec_i.segment,
                     position: spec_i.rung.frame.translation.vector.into(),
                     reason: reason.clone(),
-                    kind: sol.kinds.get(i).copied().flatten().unwrap_or_default(),
+                    kind: *kind,
                 });
             }
         }
@@ -748,7 +759,8 @@ pub fn plan_robot_cached(
             collision_free: !collision,
             jump,
             reason: sol.reasons[last]
-                .clone()
+                .as_ref()
+                .map(|(_, t)| t.clone())
                 .or_else(|| what.map(|w| format!("the motion collides: {w}"))),
             segment: specs[last].segment,
             t_end: 0.0,

@@ -10,7 +10,7 @@
 use std::collections::HashMap;
 
 use rayon::prelude::*;
-use rosi_core::math::{Point3, Pose, UnitQuaternion, Vector3};
+use rosi_core::math::{Point3, Pose, Translation3, UnitQuaternion, Vector3};
 use rosi_robot::{ConfData, IkError, IkSolutions, Joints, RobotModel};
 
 use crate::targets::{circle_through, rotate_about_z};
@@ -113,10 +113,8 @@ pub struct EdgeCheck {
 pub struct Solution {
     /// Per rung: the chosen node, `None` when the rung is unreachable.
     pub chosen: Vec<Option<Node>>,
-    /// Per unreachable rung: why.
-    pub reasons: Vec<Option<String>>,
-    /// Per unreachable rung: why, as a kind.
-    pub kinds: Vec<Option<UnreachableKind>>,
+    /// Per unreachable rung: why, as a kind and in words.
+    pub reasons: Vec<Option<(UnreachableKind, String)>>,
     /// Per rung with a chosen node except the first: the check of the edge into it from the
     /// previous reachable rung.
     pub edges: Vec<Option<EdgeCheck>>,
@@ -204,7 +202,7 @@ fn build_nodes(
             };
             for k in 0..=backoffs {
                 let back = ctx.pivot * opts.backoff_step * k as f64;
-                let start = rung.frame * rosi_core::math::Translation3::new(0.0, 0.0, -back);
+                let start = rung.frame * Translation3::new(0.0, 0.0, -back);
                 let pivot = ctx.pivot + back;
                 let frames = std::iter::once((start, 0.0)).chain(
                     all_tilts
@@ -649,7 +647,7 @@ pub fn tilted(frame: &Pose, pivot: f64, azimuth: f64, angle: f64) -> Pose {
         azimuth.sin(),
         0.0,
     ));
-    let about = rosi_core::math::Translation3::new(0.0, 0.0, pivot);
+    let about = Translation3::new(0.0, 0.0, pivot);
     frame * about * UnitQuaternion::from_axis_angle(&axis, angle) * about.inverse()
 }
 
@@ -778,18 +776,10 @@ pub fn solve_widened(
         .enumerate()
         .map(|(r, c)| c.map(|i| nodes[r].0[i as usize]))
         .collect();
-    let reasons = nodes
-        .iter()
-        .map(|(_, r)| r.as_ref().map(|(_, t)| t.clone()))
-        .collect();
-    let kinds = nodes
-        .iter()
-        .map(|(_, r)| r.as_ref().map(|(k, _)| *k))
-        .collect();
+    let reasons = nodes.iter().map(|(_, r)| r.clone()).collect();
     Solution {
         chosen: chosen_nodes,
         reasons,
-        kinds,
         edges,
     }
 }

@@ -67,7 +67,7 @@ impl Topology {
         for v in 0..nv {
             start[v + 1] += start[v];
         }
-        let mut next = start.clone();
+        let mut next = start;
         let mut half: Vec<(u64, u32)> = vec![(0, 0); 3 * nf];
         for (fi, f) in faces.iter().enumerate() {
             #[expect(
