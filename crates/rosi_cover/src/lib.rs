@@ -24,9 +24,13 @@
 //!    neighbour's starting there add up to an unbroken stroke, so no trim is needed) and at
 //!    concave edges.
 //! 4. Zig-zag links between consecutive strokes; long links go through the transition planner.
-//! 5. Patch order by [`order::order`] (a TSP over patches with four traversals each: sweep
-//!    direction × start side; greedy nearest neighbour only if it fails); transitions by
-//!    [`TransitionPlanner`].
+//! 5. Rasters of neighbouring patches whose strokes continue each other (a box's sides, the
+//!    two halves of a band) are chained: each stroke runs over all of them in turn, with short
+//!    tool-off hops, so that an even stroke count no longer leaves a patch where it was
+//!    entered ([`CoverOptions::chain_gap`]).
+//! 6. Order by [`order::order`] (a TSP over the chains with four traversals each: sweep
+//!    direction × start side, times the start piece of a closed ring; greedy nearest neighbour
+//!    only if it fails); transitions by [`TransitionPlanner`].
 //!
 //! # Examples
 //! ```
@@ -45,6 +49,7 @@
 //! assert!(coverage(&cube, &seg, &path, 0.01).is_complete());
 //! ```
 
+mod chain;
 pub mod clearance;
 pub mod coverage;
 pub mod grid;
@@ -61,6 +66,8 @@ use rosi_core::units::deg;
 use rosi_core::Warnings;
 use rosi_segment::Segmentation;
 use serde::{Deserialize, Serialize};
+
+use chain::{Chain, Piece};
 
 pub use coverage::{coverage, CoverageReport};
 pub use raster::PatchRaster;
@@ -197,7 +204,13 @@ pub struct CoverOptions {
     /// Links between strokes longer than this many stroke spacings go through the transition
     /// planner. Default 2.5.
     pub max_direct_link: f64,
-    /// Patch ordering (the TSP over patches with four traversals each).
+    /// Rasters of patches whose strokes continue each other are run as one, each stroke over
+    /// all of them in turn (a box's sides become rings), when every stroke end lies within
+    /// this many stroke spacings of the next raster's matching stroke start; the hops between
+    /// them are transitions. 0 runs every patch on its own. Default 0.5 (the hop is shorter
+    /// than half a zig-zag link).
+    pub chain_gap: f64,
+    /// Patch ordering (the TSP over the chained rasters, see [`route`]).
     pub order: order::OrderOptions,
     /// Nozzle clearance in concave corners: stroke points too close to the part get their
     /// spray direction tilted ([`clearance::keep_clearance`]).
@@ -219,6 +232,7 @@ impl Default for CoverOptions {
             up: Vector3::z(),
             clearance_tolerance: 0.1,
             max_direct_link: 2.5,
+            chain_gap: 0.5,
             order: order::OrderOptions::default(),
             clearance: clearance::ClearanceOptions::default(),
         }
@@ -260,24 +274,33 @@ const VARIANTS: [Variant; 4] = [
     },
 ];
 
-/// The strokes of `raster` in the order and directions of `v`.
-fn oriented(raster: &PatchRaster, v: Variant) -> Vec<Vec<PathPoint>> {
-    let mut strokes = raster.strokes.clone();
+/// The strokes of `chain` in the order and directions of `v`.
+fn oriented(chain: &Chain, v: Variant) -> Vec<Vec<Piece>> {
+    let mut strokes = chain.strokes.clone();
     if v.reverse_sweep {
         strokes.reverse();
     }
     for (i, s) in strokes.iter_mut().enumerate() {
         if (i % 2 == 1) != v.flip {
-            s.reverse();
+            chain::reverse_stroke(s);
         }
     }
     strokes
 }
 
-fn ends(raster: &PatchRaster, v: Variant) -> (Point3, Point3) {
-    let s = oriented(raster, v);
-    let first = s.first().and_then(|s| s.first()).map(|p| p.tcp);
-    let last = s.last().and_then(|s| s.last()).map(|p| p.tcp);
+fn ends(chain: &Chain, v: Variant) -> (Point3, Point3) {
+    let s = oriented(chain, v);
+    let first = s
+        .iter()
+        .flatten()
+        .find_map(|p| p.points.first())
+        .map(|p| p.tcp);
+    let last = s
+        .iter()
+        .flatten()
+        .rev()
+        .find_map(|p| p.points.last())
+        .map(|p| p.tcp);
     (
         first.unwrap_or_else(Point3::origin),
         last.unwrap_or_else(Point3::origin),
@@ -350,8 +373,9 @@ pub fn rasters(
     seg.patches.iter().filter_map(|p| ctx.raster(p)).collect()
 }
 
-/// Order the `rasters` (four traversals per patch: sweep direction × start side), link their
-/// strokes zig-zag and join the patches by transitions ([`TransitionPlanner`] with the tool's
+/// Chain the `rasters` where their strokes continue each other, order the chains (four
+/// traversals each: sweep direction × start side, for a ring also per start piece), link
+/// their strokes zig-zag and join the patches by transitions ([`TransitionPlanner`] with the tool's
 /// strategy). Problems (transitions without the full clearance, failed ordering) become
 /// warnings.
 #[must_use]
@@ -372,9 +396,21 @@ pub fn route(
     if rasters.is_empty() {
         return path;
     }
-    let ends_of: Vec<Vec<(Point3, Point3)>> = rasters
+    // One ordering item per chain; a ring may start at any of its pieces.
+    let forms: Vec<Vec<Chain>> = chain::chains(rasters, opts.chain_gap * tool.spacing())
+        .into_iter()
+        .map(|c| {
+            let starts = if c.closed { c.members() } else { 1 };
+            (0..starts).map(|k| c.rotated(k)).collect()
+        })
+        .collect();
+    let ends_of: Vec<Vec<(Point3, Point3)>> = forms
         .iter()
-        .map(|r| VARIANTS.iter().map(|&v| ends(r, v)).collect())
+        .map(|f| {
+            f.iter()
+                .flat_map(|c| VARIANTS.iter().map(move |&v| ends(c, v)))
+                .collect()
+        })
         .collect();
     let items: Vec<order::OrderItem> = ends_of
         .iter()
@@ -401,54 +437,62 @@ pub fn route(
     let mut unclear = 0usize;
     let mut prev_exit: Option<PathPoint> = None;
     for (item, alt) in visits {
-        let raster = &rasters[item];
-        let strokes = oriented(raster, VARIANTS[alt.min(3)]);
+        let Some(form) = forms[item].get(alt / VARIANTS.len()) else {
+            continue;
+        };
+        let strokes = oriented(form, VARIANTS[alt % VARIANTS.len()]);
         for (i, stroke) in strokes.into_iter().enumerate() {
-            let (Some(first), Some(last)) = (stroke.first().copied(), stroke.last().copied())
-            else {
-                continue;
-            };
-            if let Some(prev) = prev_exit {
-                let link = i > 0;
-                let direct = (first.tcp - prev.tcp).norm() <= opts.max_direct_link * tool.spacing();
-                let points = if link && direct {
-                    vec![
-                        PathPoint {
-                            on_part: false,
-                            ..prev
-                        },
-                        PathPoint {
-                            on_part: false,
-                            ..first
-                        },
-                    ]
-                } else {
-                    let t = planner.plan(&prev, &first, tool.transition);
-                    if !t.clear {
-                        unclear += 1;
-                    }
-                    t.points
+            for (k, piece) in stroke.into_iter().enumerate() {
+                let (Some(first), Some(last)) =
+                    (piece.points.first().copied(), piece.points.last().copied())
+                else {
+                    continue;
                 };
-                path.segments.push(PathSegment {
-                    kind: if link {
-                        SegmentKind::Link
+                if let Some(prev) = prev_exit {
+                    // Between strokes a zig-zag link; between patches (and between the pieces
+                    // of a chained stroke) a transition.
+                    let link = i > 0 && k == 0;
+                    let direct =
+                        (first.tcp - prev.tcp).norm() <= opts.max_direct_link * tool.spacing();
+                    let points = if link && direct {
+                        vec![
+                            PathPoint {
+                                on_part: false,
+                                ..prev
+                            },
+                            PathPoint {
+                                on_part: false,
+                                ..first
+                            },
+                        ]
                     } else {
-                        SegmentKind::Transition
-                    },
-                    patch: link.then_some(raster.patch),
-                    tool_on: false,
-                    points,
+                        let t = planner.plan(&prev, &first, tool.transition);
+                        if !t.clear {
+                            unclear += 1;
+                        }
+                        t.points
+                    };
+                    path.segments.push(PathSegment {
+                        kind: if link {
+                            SegmentKind::Link
+                        } else {
+                            SegmentKind::Transition
+                        },
+                        patch: link.then_some(piece.patch),
+                        tool_on: false,
+                        points,
+                        speed_scale: 1.0,
+                    });
+                }
+                path.segments.push(PathSegment {
+                    kind: SegmentKind::Stroke,
+                    patch: Some(piece.patch),
+                    tool_on: true,
+                    points: piece.points,
                     speed_scale: 1.0,
                 });
+                prev_exit = Some(last);
             }
-            path.segments.push(PathSegment {
-                kind: SegmentKind::Stroke,
-                patch: Some(raster.patch),
-                tool_on: true,
-                points: stroke,
-                speed_scale: 1.0,
-            });
-            prev_exit = Some(last);
         }
     }
     if unclear > 0 {

@@ -46,18 +46,68 @@ fn every_builtin_part_is_covered_by_both_tools() {
 
 #[test]
 fn transition_shares_meet_the_targets() {
-    let sprayer = &tools()[0];
-    for (kind, limit) in [(ShapeKind::Demonstrator, 0.05), (ShapeKind::Cube, 0.10)] {
+    let [sprayer, dryer] = tools();
+    for (kind, tool, limit) in [
+        (ShapeKind::Demonstrator, &sprayer, 0.05),
+        (ShapeKind::Cube, &sprayer, 0.10),
+        (ShapeKind::Cube, &dryer, 0.10),
+    ] {
         let mesh = shape(kind, 6_000);
-        let (_, path, _) = plan(&mesh, sprayer);
+        let (_, path, _) = plan(&mesh, tool);
         let fig = PathFigures::of(&path);
         assert!(
             fig.transition_share <= limit,
-            "{kind}: transition share {:.1} % > {:.0} %",
+            "{kind} {}: transition share {:.1} % > {:.0} %",
+            tool.task,
             100.0 * fig.transition_share,
             100.0 * limit
         );
     }
+}
+
+#[test]
+fn a_cubes_sides_are_dried_in_rings() {
+    // The dryer has two strokes per side: run side by side, each side is left where it was
+    // entered and the tour crosses the top once more (15 % transitions). Chained, each stroke
+    // height runs round all four sides with three short corner hops.
+    let dryer = &tools()[1];
+    let mesh = shape(ShapeKind::Cube, 4_000);
+    let (_, path, _) = plan(&mesh, dryer);
+    let strokes: Vec<_> = path
+        .segments
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.kind == SegmentKind::Stroke && s.points[0].dir.z.abs() < 0.5)
+        .collect();
+    assert_eq!(strokes.len(), 8, "two strokes on each of four sides");
+    let mut hops = 0;
+    for w in strokes.windows(2) {
+        let ((i, a), (j, b)) = (w[0], w[1]);
+        assert_eq!(j, i + 2, "one segment between consecutive side strokes");
+        if a.patch != b.patch {
+            let hop = &path.segments[i + 1];
+            assert_eq!(hop.kind, SegmentKind::Transition);
+            assert!(hop.length() < 0.05, "corner hop {:.3} m", hop.length());
+            hops += 1;
+        }
+    }
+    assert_eq!(hops, 6, "three corner hops per ring");
+    let with = PathFigures::of(&path);
+    let apart = rosi_cover::CoverOptions {
+        chain_gap: 0.0,
+        ..rosi_cover::CoverOptions::default()
+    };
+    let mut w = rosi_core::Warnings::new();
+    let seg = rosi_segment::segment(&mesh, &rosi_segment::SegmentOptions::default(), &mut w);
+    let floor = mesh.bounding_box().map(|b| b.min.z);
+    let alone = rosi_cover::cover(&mesh, &seg, dryer, &apart.with_floor(floor), &mut w);
+    let without = PathFigures::of(&alone);
+    assert!(
+        with.transition_length < 0.6 * without.transition_length,
+        "{} vs {}",
+        with.transition_length,
+        without.transition_length
+    );
 }
 
 #[test]
