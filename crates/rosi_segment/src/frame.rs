@@ -81,6 +81,74 @@ fn cross2(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 }
 
+/// The points that may lie on the convex hull: those not strictly inside the polygon of the
+/// extreme points along the axes and the diagonals (Akl & Toussaint, "A fast convex hull
+/// algorithm", 1978). Interior points cannot change the hull, so [`hull`] of the result is
+/// the hull of all points; most points of a patch are interior, so the hull's sort gets few.
+fn outside_octagon(pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    if pts.len() < 64 {
+        return pts;
+    }
+    // Extremes of x, x + y, y, y − x, −x, −x − y, −y, x − y: counter-clockwise around the set.
+    let dirs: [[f64; 2]; 8] = [
+        [1.0, 0.0],
+        [1.0, 1.0],
+        [0.0, 1.0],
+        [-1.0, 1.0],
+        [-1.0, 0.0],
+        [-1.0, -1.0],
+        [0.0, -1.0],
+        [1.0, -1.0],
+    ];
+    let mut ext = [pts[0]; 8];
+    let mut best = [f64::NEG_INFINITY; 8];
+    for p in &pts {
+        for (k, d) in dirs.iter().enumerate() {
+            let s = p[0] * d[0] + p[1] * d[1];
+            if s > best[k] {
+                best[k] = s;
+                ext[k] = *p;
+            }
+        }
+    }
+    // The extremes in direction order run counter-clockwise round the hull; without repeated
+    // and collinear corners they form a convex polygon. A degenerate one (all on a line)
+    // filters nothing.
+    let mut poly: Vec<[f64; 2]> = ext.to_vec();
+    let mut i = 0;
+    while poly.len() >= 3 && i < poly.len() {
+        let n = poly.len();
+        let (a, b, c) = (poly[(i + n - 1) % n], poly[i], poly[(i + 1) % n]);
+        if cross2(a, b, c) <= 0.0 {
+            poly.remove(i);
+            i = i.saturating_sub(1);
+        } else {
+            i += 1;
+        }
+    }
+    let n = poly.len();
+    if n < 3 || (0..n).any(|i| cross2(poly[i], poly[(i + 1) % n], poly[(i + 2) % n]) <= 0.0) {
+        return pts;
+    }
+    // Only points clearly inside go: one almost on an edge of the polygon keeps the hull's
+    // own rounding decisions (collinear points) unchanged.
+    let size = (best[0] + best[4]).max(best[2] + best[6]);
+    let margin = 1e-9 * size * size;
+    // A box inside the polygon (each corner lies inside the two edges next to it): points well
+    // inside it need no edge tests.
+    let m = 1e-6 * size;
+    let x_lo = ext[3][0].max(ext[4][0]).max(ext[5][0]) + m;
+    let x_hi = ext[7][0].min(ext[0][0]).min(ext[1][0]) - m;
+    let y_lo = ext[5][1].max(ext[6][1]).max(ext[7][1]) + m;
+    let y_hi = ext[1][1].min(ext[2][1]).min(ext[3][1]) - m;
+    pts.into_iter()
+        .filter(|&p| {
+            let boxed = p[0] > x_lo && p[0] < x_hi && p[1] > y_lo && p[1] < y_hi;
+            !boxed && (0..n).any(|i| cross2(poly[i], poly[(i + 1) % n], p) <= margin)
+        })
+        .collect()
+}
+
 /// Convex hull (counter-clockwise, no collinear points) of 2-D points (Andrew's monotone chain).
 fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
@@ -132,12 +200,16 @@ pub fn patch_frame(
     let total = if area > 0.0 { area } else { faces.len() as f64 };
     let origin = Point3::from(c / total);
 
-    let mut verts: Vec<u32> = faces
-        .iter()
-        .flat_map(|&f| mesh.face(f).map(|v| v.0))
-        .collect();
-    verts.sort_unstable();
-    verts.dedup();
+    // The patch's vertices, each once (a bit per mesh vertex), in the order the faces meet them.
+    let mut seen = vec![0u64; mesh.vertex_count().div_ceil(64)];
+    let mut verts: Vec<u32> = Vec::with_capacity(faces.len());
+    for v in faces.iter().flat_map(|&f| mesh.face(f)) {
+        let (word, bit) = (v.idx() >> 6, 1u64 << (v.idx() & 63));
+        if seen[word] & bit == 0 {
+            seen[word] |= bit;
+            verts.push(v.0);
+        }
+    }
     let e1 = perpendicular(&w);
     let e2 = w.cross(&e1);
     let pts: Vec<[f64; 2]> = verts
@@ -147,7 +219,7 @@ pub fn patch_frame(
             [d.dot(&e1), d.dot(&e2)]
         })
         .collect();
-    let h = hull(pts);
+    let h = hull(outside_octagon(pts));
 
     // Smallest-area rectangle: one side is collinear with a hull edge.
     let mut best: Option<(f64, [f64; 2], f64, f64)> = None; // (area, dir, len along, len across)
@@ -230,6 +302,53 @@ mod tests {
             [0.5, 0.5],
         ]);
         assert_eq!(h.len(), 4);
+    }
+
+    #[test]
+    fn the_octagon_filter_keeps_the_hull() {
+        // Random discs, squares with points on their sides (collinear with the filter's
+        // polygon) and thin strips: the hull of what the filter keeps is the hull of all, and
+        // the filter drops most of a large cloud.
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..60 {
+            let n = 50 + case * 40;
+            let pts: Vec<[f64; 2]> = (0..n)
+                .map(|_| {
+                    let (a, b) = (rnd(), rnd());
+                    match case % 3 {
+                        0 => {
+                            let (r, t) = (a.sqrt(), b * std::f64::consts::TAU);
+                            [r * t.cos(), r * t.sin()]
+                        }
+                        // On the square's border one time in four.
+                        1 if a < 0.25 => [(4.0 * a).round(), b],
+                        1 => [a, b],
+                        _ => [10.0 * a, 0.01 * b],
+                    }
+                })
+                .collect();
+            let kept = outside_octagon(pts.clone());
+            assert_eq!(hull(kept.clone()), hull(pts.clone()), "case {case}");
+            // A quarter of the square's points lie on its border and stay.
+            let most = match case % 3 {
+                0 => n / 4,
+                1 => n / 2,
+                _ => n,
+            };
+            if n > 1000 {
+                assert!(
+                    kept.len() <= most,
+                    "case {case}: kept {} of {n}",
+                    kept.len()
+                );
+            }
+        }
     }
 
     #[test]

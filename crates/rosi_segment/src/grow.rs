@@ -14,10 +14,43 @@ pub(crate) struct Context<'a> {
     pub topo: &'a Topology,
     /// Unit face normals (`None` for degenerate faces).
     pub normals: &'a [Option<Vector3>],
-    /// Per edge id: a feature edge.
-    pub feature: &'a [bool],
     /// Per face: painted at all.
     pub paintable: &'a [bool],
+    /// Per face and edge: the neighbour across it when the edge is not a feature edge and the
+    /// neighbour is paintable with a normal ([`NONE`] otherwise); see [`smooth_neighbours`].
+    pub smooth: &'a [[u32; 3]],
+}
+
+/// No neighbour in [`Context::smooth`].
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// Per face with a normal, the neighbours region growing may step to: across each edge that
+/// is not a feature edge, when the neighbour is paintable and has a normal.
+pub(crate) fn smooth_neighbours(
+    topo: &Topology,
+    feature: &[bool],
+    paintable: &[bool],
+    normals: &[Option<Vector3>],
+) -> Vec<[u32; 3]> {
+    (0..topo.face_count())
+        .map(|fi| {
+            let f = FaceId::from_idx(fi);
+            let edges = topo.face_edges(f);
+            let mut out = [NONE; 3];
+            if normals[fi].is_none() {
+                return out;
+            }
+            for (i, slot) in out.iter_mut().enumerate() {
+                if let Some(g) = topo.neighbor(f, i) {
+                    let gi = g.idx();
+                    if !feature[edges[i].idx()] && paintable[gi] && normals[gi].is_some() {
+                        *slot = g.0;
+                    }
+                }
+            }
+            out
+        })
+        .collect()
 }
 
 /// Patch labels during the segmentation (labels may become empty; [`crate::optimise::finish`]
@@ -59,17 +92,12 @@ fn flood(
         let Some(nf) = ctx.normals[f.idx()] else {
             continue;
         };
-        let edges = ctx.topo.face_edges(f);
-        for (i, e) in edges.iter().enumerate() {
-            let Some(g) = ctx.topo.neighbor(f, i) else {
+        for &g in &ctx.smooth[f.idx()] {
+            if g == NONE {
                 continue;
-            };
-            let gi = g.idx();
-            if stamp[gi] == generation
-                || ctx.feature[e.idx()]
-                || !ctx.paintable[gi]
-                || labels.face[gi].is_some()
-            {
+            }
+            let gi = g as usize;
+            if stamp[gi] == generation || labels.face[gi].is_some() {
                 continue;
             }
             let Some(ng) = ctx.normals[gi] else {
@@ -84,8 +112,8 @@ fn flood(
                 }
             }
             stamp[gi] = generation;
-            out.push(g);
-            queue.push_back(g);
+            out.push(FaceId(g));
+            queue.push_back(FaceId(g));
         }
     }
     out
@@ -112,19 +140,15 @@ pub(crate) fn grow(ctx: &Context<'_>, opts: &SegmentOptions) -> Labels {
             continue;
         };
         let mut dev = 0.0f64;
-        for (i, e) in ctx.topo.face_edges(f).iter().enumerate() {
-            if ctx.feature[e.idx()] {
-                continue;
-            }
-            if let Some(g) = ctx.topo.neighbor(f, i) {
-                if let (true, Some(ng)) = (ctx.paintable[g.idx()], ctx.normals[g.idx()]) {
-                    dev = dev.max(1.0 - n.dot(&ng));
-                }
+        for &g in &ctx.smooth[f.idx()] {
+            if let Some(Some(ng)) = (g != NONE).then(|| ctx.normals[g as usize]) {
+                dev = dev.max(1.0 - n.dot(&ng));
             }
         }
         order.push((dev, f));
     }
-    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    // A total order (ties by face id), so an unstable sort gives the same sequence.
+    order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
 
     let mut stamp = vec![0u32; nf];
     let mut generation = 0u32;

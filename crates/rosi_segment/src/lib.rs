@@ -222,17 +222,20 @@ pub fn segment(mesh: &TriMesh, opts: &SegmentOptions, warnings: &mut Warnings) -
         }
     }
 
-    let feature: Vec<bool> = topo
-        .edges()
-        .iter()
-        .map(|k| mesh.is_feature_edge(k.a, k.b))
-        .collect();
+    // The mesh's feature edges are few: look each up instead of every edge in the set.
+    let mut feature = vec![false; topo.edge_count()];
+    for k in mesh.feature_edges() {
+        if let Some(e) = topo.find_edge(k.a, k.b) {
+            feature[e.idx()] = true;
+        }
+    }
+    let smooth = grow::smooth_neighbours(&topo, &feature, &paintable, &normals);
     let ctx = grow::Context {
         mesh,
         topo: &topo,
         normals: &normals,
-        feature: &feature,
         paintable: &paintable,
+        smooth: &smooth,
     };
 
     // 2. Region growing.

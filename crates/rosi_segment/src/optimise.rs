@@ -101,18 +101,20 @@ pub(crate) fn merge_tiny(
     }
 }
 
-/// Split every label into edge-connected components (the component with the smallest face keeps
-/// the label). Returns whether anything was split.
-fn split_components(ctx: &Context<'_>, labels: &mut Labels) -> bool {
+/// Split the labels of `faces` (every face of each of those labels, in increasing order) into
+/// edge-connected components: the component with the smallest face keeps the label, the others
+/// get new labels in the order of their smallest faces. Returns whether anything was split.
+fn split_components(ctx: &Context<'_>, labels: &mut Labels, faces: &[FaceId]) -> bool {
     let nf = labels.face.len();
     let mut seen = vec![false; nf];
     let mut first_of_label = vec![true; labels.reference.len()];
     let mut split = false;
-    for start in 0..nf {
-        let Some(l) = labels.face[start] else {
+    let mut queue = VecDeque::new();
+    for &start in faces {
+        let Some(l) = labels.face[start.idx()] else {
             continue;
         };
-        if seen[start] {
+        if seen[start.idx()] {
             continue;
         }
         let target = if first_of_label[l as usize] {
@@ -121,19 +123,25 @@ fn split_components(ctx: &Context<'_>, labels: &mut Labels) -> bool {
         } else {
             split = true;
             let reference = labels.reference[l as usize];
-            labels.add(reference, FaceId::from_idx(start))
+            labels.add(reference, start)
         };
-        let mut queue = VecDeque::from([FaceId::from_idx(start)]);
-        seen[start] = true;
+        queue.push_back(start);
+        seen[start.idx()] = true;
         while let Some(f) = queue.pop_front() {
             labels.face[f.idx()] = Some(target);
-            for e in ctx.topo.face_edges(f) {
-                for &g in ctx.topo.edge_faces(e) {
-                    let gi = g.idx();
-                    if !seen[gi] && labels.face[gi] == Some(l) {
-                        seen[gi] = true;
-                        queue.push_back(g);
-                    }
+            let mut visit = |g: FaceId| {
+                let gi = g.idx();
+                if !seen[gi] && labels.face[gi] == Some(l) {
+                    seen[gi] = true;
+                    queue.push_back(g);
+                }
+            };
+            let edges = ctx.topo.face_edges(f);
+            for (i, g) in ctx.topo.neighbors(f).into_iter().enumerate() {
+                match g {
+                    Some(g) => visit(g),
+                    // A boundary edge has no other face; a non-manifold one has several.
+                    None => ctx.topo.edge_faces(edges[i]).iter().for_each(|&g| visit(g)),
                 }
             }
         }
@@ -311,7 +319,8 @@ pub(crate) fn split_holes(
     let mesh = ctx.mesh;
     let tol = opts.monotone_tolerance.max(2.0 * mean_edge_length(mesh));
     let mut map = vec![u32::MAX; mesh.vertex_count()];
-    split_components(ctx, labels);
+    // Labels are connected here (grown by floods over neighbours, tiny ones merged across a
+    // shared edge, degenerate faces adopted by a neighbour), so only cut labels are split.
     // Per label: found to be a sliceable disc, or cutting it changed nothing (either stays so:
     // only labels that are cut get new faces or lose faces).
     let mut settled: Vec<bool> = Vec::new();
@@ -322,6 +331,8 @@ pub(crate) fn split_holes(
         settled.resize(mem.len(), false);
         verdict.resize(mem.len(), 0);
         let mut changed = false;
+        // The faces of the labels cut in this round: only they can fall apart.
+        let mut cut: Vec<FaceId> = Vec::new();
         for (l, faces) in mem.iter().enumerate() {
             if faces.is_empty() || settled[l] {
                 continue;
@@ -402,6 +413,7 @@ pub(crate) fn split_holes(
                 }
             }
             changed = true;
+            cut.extend_from_slice(faces);
             settled[l] = false;
             let mut new_label: BTreeMap<usize, u32> = BTreeMap::new();
             for (&f, &band) in faces.iter().zip(&bands) {
@@ -414,7 +426,8 @@ pub(crate) fn split_holes(
                 labels.face[f.idx()] = Some(nl);
             }
         }
-        let split = split_components(ctx, labels);
+        cut.sort_unstable();
+        let split = split_components(ctx, labels, &cut);
         if !changed && !split {
             break;
         }
