@@ -87,7 +87,18 @@ export interface TaskView {
   transition: string;
 }
 
-export interface ProjectView { name: string; tasks: TaskView[]; editable: boolean; }
+/** A pose in UI units: millimetres, fixed-axis rotations about x, y, z in degrees. */
+export interface PoseEdit { position_mm: [number, number, number]; rpy_deg: [number, number, number]; }
+
+export interface CellEditView {
+  holder: PoseEdit;
+  /** null: placed automatically (centred, resting on the table). */
+  workpiece: PoseEdit | null;
+  robots: [string, PoseEdit][];
+  workpiece_source: string;
+}
+
+export interface ProjectView { name: string; tasks: TaskView[]; editable: boolean; cell: CellEditView; }
 
 export interface JobEvent {
   seq: number;
@@ -130,6 +141,13 @@ export async function errorText(r: Response): Promise<string> {
     /* not JSON */
   }
   return t;
+}
+
+/** PUT a file's bytes; the JSON answer, or an Error with the server's message. */
+export async function sendFile<T>(url: string, file: Blob): Promise<T> {
+  const r = await fetch(url, { method: 'PUT', headers: { 'content-type': 'application/octet-stream' }, body: file });
+  if (!r.ok) throw new Error(await errorText(r));
+  return (await r.json()) as T;
 }
 
 export async function sendJson<T>(method: string, url: string, body?: unknown): Promise<T> {

@@ -3,8 +3,8 @@
 import * as THREE from 'three';
 import './style.css';
 import {
-  getBytes, getJson, sendJson,
-  type CellView, type FileEntry, type JobEvent, type JobState, type MotionView, type PoseView,
+  getBytes, getJson, sendFile, sendJson,
+  type CellView, type PoseEdit, type FileEntry, type JobEvent, type JobState, type MotionView, type PoseView,
   type ProjectView, type TaskView,
 } from './api';
 import { CellScene, heat, polyline, poseMatrix, type DisplayMode } from './scene';
@@ -69,6 +69,7 @@ async function loadAll(): Promise<void> {
   buildTree();
   buildLayers();
   buildJog();
+  buildCellEdit();
   buildSettings();
   buildFiles();
   buildFigures();
@@ -446,6 +447,99 @@ function buildSettings(): void {
     form.append(fs);
   }
   $<HTMLButtonElement>('plan').disabled = !p.editable;
+}
+
+const POSE_FIELDS = ['x', 'y', 'z', 'rx', 'ry', 'rz'] as const;
+
+/** The poses of holder, workpiece and robot bases, and the workpiece file: edited here, saved
+ *  to project.toml by the server (plan again to apply them). */
+function buildCellEdit(): void {
+  const form = $<HTMLFormElement>('cell-edit');
+  form.replaceChildren();
+  const p = state.project;
+  if (!p) {
+    form.textContent = 'no project.toml in this folder';
+    return;
+  }
+  const c = p.cell;
+  const objects: [string, string, PoseEdit | null][] = [
+    ['holder', 'table (world)', c.holder],
+    ['workpiece', 'workpiece (on the table)', c.workpiece],
+    ...c.robots.map(([task, pose]): [string, string, PoseEdit] => [task, `${task} base (world)`, pose]),
+  ];
+  for (const [id, label, pose] of objects) {
+    const fs = el('fieldset');
+    fs.append(el('legend', {}, label));
+    const values = pose ? [...pose.position_mm, ...pose.rpy_deg] : [0, 0, 0, 0, 0, 0];
+    const inputs = POSE_FIELDS.map((f, k) => {
+      const inp = el('input', { type: 'number', step: 'any', 'data-testid': `pose-${id}-${f}`, value: String(values[k]), title: k < 3 ? `${f} (mm)` : `rotation about ${f[1]} (°)` }) as HTMLInputElement;
+      inp.disabled = !p.editable;
+      return inp;
+    });
+    const row = (a: number, name: string, unit: string) => {
+      const lab = el('label');
+      lab.append(`${name} `, ...inputs.slice(a, a + 3), ` ${unit}`);
+      return lab;
+    };
+    fs.append(row(0, 'xyz', 'mm'), row(3, 'rot', '°'));
+    let auto: HTMLInputElement | null = null;
+    if (id === 'workpiece') {
+      const lab = el('label');
+      auto = el('input', { type: 'checkbox', 'data-testid': 'pose-auto-workpiece' }) as HTMLInputElement;
+      auto.checked = pose === null;
+      auto.disabled = !p.editable;
+      const sync = () => inputs.forEach((i) => (i.disabled = !p.editable || auto!.checked));
+      auto.addEventListener('change', sync);
+      sync();
+      lab.append(auto, ' placed automatically (centred on the table)');
+      fs.append(lab);
+    }
+    const save = el('button', { type: 'button', 'data-testid': `pose-save-${id}` }, 'Apply') as HTMLButtonElement;
+    save.disabled = !p.editable;
+    save.addEventListener('click', async () => {
+      const v = inputs.map((i) => Number(i.value));
+      const body = auto?.checked ? { auto: true } : { position_mm: v.slice(0, 3), rpy_deg: v.slice(3, 6) };
+      try {
+        state.project = await sendJson('PUT', `/api/project/pose/${id}`, body);
+        logLine(`pose of ${id} saved to project.toml (plan again to apply it)`);
+        buildCellEdit();
+      } catch (e) {
+        logLine(`pose of ${id}: ${(e as Error).message}`);
+      }
+    });
+    fs.append(save);
+    form.append(fs);
+  }
+  // The workpiece file.
+  const fs = el('fieldset');
+  fs.append(el('legend', {}, 'workpiece file'));
+  fs.append(el('div', { 'data-testid': 'workpiece-source', class: 'small' }, c.workpiece_source));
+  const file = el('input', { type: 'file', 'data-testid': 'upload-file', accept: '.stl,.obj,.ply,.step,.stp,.iges,.igs' }) as HTMLInputElement;
+  const units = el('select', { 'data-testid': 'upload-units', title: 'length unit of a mesh file (CAD files carry their own)' }) as HTMLSelectElement;
+  for (const u of ['mm', 'm', 'in']) units.append(el('option', { value: u }, u));
+  const send = el('button', { type: 'button', 'data-testid': 'upload' }, 'Upload') as HTMLButtonElement;
+  for (const e of [file, units, send]) (e as HTMLInputElement).disabled = !p.editable;
+  send.addEventListener('click', async () => {
+    const f = file.files?.[0];
+    if (!f) {
+      logLine('workpiece: choose a file first');
+      return;
+    }
+    logLine(`workpiece: uploading ${f.name} (${(f.size / 1024).toFixed(0)} KiB)…`);
+    try {
+      state.project = await sendFile(`/api/project/workpiece?name=${encodeURIComponent(f.name)}&units=${units.value}`, f);
+      logLine(`workpiece uploaded: ${f.name} is the project's workpiece (plan to see it)`);
+      buildCellEdit();
+    } catch (e) {
+      logLine(`workpiece: ${(e as Error).message}`);
+    }
+  });
+  const lab = el('label');
+  lab.append(file);
+  const lab2 = el('label');
+  lab2.append('units ', units, ' ', send);
+  fs.append(lab, lab2);
+  form.append(fs);
 }
 
 function buildFiles(): void {

@@ -6,7 +6,9 @@
 // Starts `rosi3d serve OUT_DIR --port 0`, loads the page and checks: the scene renders (pixel
 // sampling of the WebGL canvas), layers toggle, the robots move (simulation when the folder has
 // motion, else the joint sliders) with joint values changing in the UI, a setting is saved and
-// survives a reload, a plan runs with live progress. Screenshots go to the artefacts folder.
+// survives a reload, a plan runs with live progress, the workpiece pose is edited and survives a
+// reload, a workpiece file is uploaded (and a malformed one refused with its place).
+// Screenshots go to the artefacts folder.
 import { spawn } from 'node:child_process';
 import { mkdirSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
@@ -97,8 +99,9 @@ async function settle(page) {
 try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
   const consoleErrors = [];
-  // 404s are answers ("not planned yet", e.g. no motion.json), not page errors.
-  page.on('console', (m) => m.type() === 'error' && !/status of 404/.test(m.text()) && consoleErrors.push(m.text()));
+  // 404s are answers ("not planned yet", e.g. no motion.json) and 422 the refusal of the
+  // malformed upload the test makes, not page errors.
+  page.on('console', (m) => m.type() === 'error' && !/status of (404|422)/.test(m.text()) && consoleErrors.push(m.text()));
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
   await page.goto(url);
   await page.waitForFunction(() => document.body.dataset.ready, null, { timeout: 60000 });
@@ -193,6 +196,31 @@ try {
   await page.waitForFunction(() => document.body.dataset.ready === 'true');
   await settle(page);
   await page.screenshot({ path: path.join(artifacts, 'after-plan.png') });
+
+  // ---- edit the cell: the workpiece's pose, then a new workpiece file
+  await page.uncheck('[data-testid="pose-auto-workpiece"]');
+  await page.fill('[data-testid="pose-workpiece-x"]', '25');
+  await page.fill('[data-testid="pose-workpiece-rz"]', '15');
+  await page.click('[data-testid="pose-save-workpiece"]');
+  await page.waitForFunction(() => document.getElementById('log').textContent.includes('pose of workpiece saved'));
+  await page.reload();
+  await page.waitForFunction(() => document.body.dataset.ready, null, { timeout: 60000 });
+  const wx = Number(await page.inputValue('[data-testid="pose-workpiece-x"]'));
+  const wrz = Number(await page.inputValue('[data-testid="pose-workpiece-rz"]'));
+  check(wx === 25 && Math.abs(wrz - 15) < 1e-6, `workpiece pose saved and reloaded: x ${wx} mm, rz ${wrz}°`);
+  const facets = [[[0, 0, 0], [0, 40, 0], [40, 0, 0]], [[0, 0, 0], [40, 0, 0], [0, 0, 40]], [[0, 0, 0], [0, 0, 40], [0, 40, 0]], [[40, 0, 0], [0, 40, 0], [0, 0, 40]]];
+  const stl = `solid t\n${facets.map((f) => `facet normal 0 0 0\nouter loop\n${f.map((v) => `vertex ${v.join(' ')}\n`).join('')}endloop\nendfacet\n`).join('')}endsolid t\n`;
+  await page.setInputFiles('[data-testid="upload-file"]', { name: 'tetra.stl', mimeType: 'model/stl', buffer: Buffer.from(stl) });
+  await page.click('[data-testid="upload"]');
+  await page.waitForFunction(() => /workpiece (uploaded|tetra)/.test(document.getElementById('log').textContent));
+  const source = await page.textContent('[data-testid="workpiece-source"]');
+  check(source.includes('tetra.stl'), `uploaded workpiece is the project's: "${source}"`);
+  await page.setInputFiles('[data-testid="upload-file"]', { name: 'broken.stl', mimeType: 'model/stl', buffer: Buffer.from('solid b\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n') });
+  await page.click('[data-testid="upload"]');
+  await page.waitForFunction(() => document.getElementById('log').textContent.includes('workpiece: broken.stl:'));
+  const refusal = (await page.textContent('#log')).split('\n').find((l) => l.includes('workpiece: broken.stl:'));
+  check(/broken\.stl: .*line/.test(refusal ?? ''), `a malformed upload is refused with the place: "${refusal}"`);
+  await page.screenshot({ path: path.join(artifacts, 'cell-edit.png') });
 
   check(consoleErrors.length === 0, `no errors in the page console${consoleErrors.length ? `: ${consoleErrors.join(' | ')}` : ''}`);
   writeFileSync(path.join(artifacts, 'e2e.log.json'), JSON.stringify({ url, failures, s0, available, hasMotion }, null, 2));

@@ -37,6 +37,9 @@ pub struct ServeArgs {
     /// Refuse changes: no planning and no saving from the page.
     #[arg(long)]
     pub read_only: bool,
+    /// Largest workpiece file the page may upload (MiB).
+    #[arg(long, value_name = "MIB", default_value_t = rosi_web::DEFAULT_MAX_UPLOAD_BYTES / (1024 * 1024))]
+    pub max_upload_mb: usize,
 }
 
 fn is_project_file(p: &Path) -> bool {
@@ -110,6 +113,7 @@ pub fn run_serve(args: &ServeArgs) -> anyhow::Result<ExitCode> {
         frontend,
         read_only: args.read_only,
         plan: plan_options(),
+        max_upload_bytes: args.max_upload_mb.saturating_mul(1024 * 1024),
     };
     let server = rosi_web::Server::bind(&opts)?;
     if !args.host.is_loopback() {

@@ -2,6 +2,7 @@
 
 mod api;
 mod cell;
+mod celledit;
 mod folder;
 mod frontend;
 mod guard;
@@ -22,6 +23,7 @@ pub use cell::{
     cell_view, pose_view, CellView, LinkPoseView, PoseView, RobotView, ShapeView, SolidView,
     TableView, ToolView,
 };
+pub use celledit::{CellEditView, PoseEdit, UPLOAD_DIR};
 pub use folder::{check_output_folder, safe_relative_path};
 pub use frontend::{Frontend, FALLBACK_HTML, FRONTEND_EMBEDDED};
 pub use job::{JobEvent, JobState};
@@ -53,7 +55,12 @@ pub struct ServeOptions {
     /// Options of planning jobs started from the page (CAD worker, time limits). Default:
     /// [`PlanOptions::default`].
     pub plan: PlanOptions,
+    /// Largest workpiece file the page may upload (bytes). Default [`DEFAULT_MAX_UPLOAD_BYTES`].
+    pub max_upload_bytes: usize,
 }
+
+/// The default of [`ServeOptions::max_upload_bytes`]: 256 MiB (a 5M-triangle binary STL).
+pub const DEFAULT_MAX_UPLOAD_BYTES: usize = 256 * 1024 * 1024;
 
 impl Default for ServeOptions {
     fn default() -> Self {
@@ -64,6 +71,7 @@ impl Default for ServeOptions {
             frontend: Frontend::Embedded,
             read_only: false,
             plan: PlanOptions::default(),
+            max_upload_bytes: DEFAULT_MAX_UPLOAD_BYTES,
         }
     }
 }
@@ -121,6 +129,8 @@ pub(crate) struct Inner {
     pub(crate) read_only: bool,
     /// See [`ServeOptions::plan`].
     pub(crate) plan: PlanOptions,
+    /// See [`ServeOptions::max_upload_bytes`].
+    pub(crate) max_upload_bytes: usize,
     /// The planning job of this folder.
     pub(crate) jobs: Arc<job::Jobs>,
 }
@@ -180,6 +190,7 @@ pub fn router(opts: &ServeOptions) -> Result<Router, WebError> {
         frontend: opts.frontend.clone(),
         read_only: opts.read_only,
         plan: opts.plan.clone(),
+        max_upload_bytes: opts.max_upload_bytes,
         jobs: Arc::default(),
     }));
     Ok(Router::new()
@@ -192,6 +203,12 @@ pub fn router(opts: &ServeOptions) -> Result<Router, WebError> {
         .route("/api/robot/{task}/motion", get(api::motion))
         .route("/api/project", get(settings::get_project))
         .route("/api/project/task/{task}", put(settings::put_task))
+        .route("/api/project/pose/{object}", put(celledit::put_pose))
+        .route(
+            "/api/project/workpiece",
+            put(celledit::put_workpiece)
+                .layer(axum::extract::DefaultBodyLimit::max(opts.max_upload_bytes)),
+        )
         .route("/api/plan", post(job::post_plan))
         .route("/api/job", get(job::get_job))
         .route("/api/events", get(job::events))

@@ -9,9 +9,11 @@ use axum::response::{IntoResponse, Response};
 use axum::Json;
 use rosi_cell::{Process, Project, TaskSettings, TransitionStrategy};
 use rosi_job::report::round;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::api::{error_response, load_project, no_store};
+use crate::celledit::{cell_edit_view, CellEditView};
 use crate::AppState;
 
 /// Largest accepted request body (bytes) of the settings and other JSON requests.
@@ -155,6 +157,8 @@ pub struct ProjectView {
     pub tasks: Vec<TaskView>,
     /// Whether the server may change the project and plan (not `--read-only`).
     pub editable: bool,
+    /// The poses of holder, workpiece and robots, and the workpiece's source.
+    pub cell: CellEditView,
 }
 
 fn project_view(p: &Project, editable: bool) -> ProjectView {
@@ -162,6 +166,7 @@ fn project_view(p: &Project, editable: bool) -> ProjectView {
         name: p.name.clone(),
         tasks: p.tasks.iter().map(TaskView::from_settings).collect(),
         editable,
+        cell: cell_edit_view(p),
     }
 }
 
@@ -173,65 +178,57 @@ pub(crate) async fn get_project(State(s): State<AppState>) -> Response {
     }
 }
 
-/// `PUT /api/project/task/{task}` with a JSON [`TaskChange`]: validate, save atomically,
-/// answer the new [`ProjectView`].
-pub(crate) async fn put_task(
-    State(s): State<AppState>,
-    UrlPath(task): UrlPath<String>,
-    headers: HeaderMap,
-    body: Body,
-) -> Response {
+/// Why the project cannot be changed now: the server runs read-only (403) or a planning job
+/// runs (409); `None` when it can.
+pub(crate) fn refuse_change(s: &AppState) -> Option<Response> {
     if s.read_only {
-        return error_response(
+        return Some(error_response(
             StatusCode::FORBIDDEN,
             "the server runs read-only (--read-only): the project cannot be changed",
-        );
+        ));
     }
+    s.jobs.running().then(|| {
+        error_response(
+            StatusCode::CONFLICT,
+            "a planning job is running; change the project when it has finished",
+        )
+    })
+}
+
+/// The JSON body of a change request (`what` names it in errors): 415 without a JSON content
+/// type, 413 above [`MAX_BODY_BYTES`], 400 when it does not parse.
+pub(crate) async fn json_body<T: DeserializeOwned>(
+    headers: &HeaderMap,
+    body: Body,
+    what: &str,
+) -> Result<T, Response> {
     let is_json = headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
         .is_some_and(|v| v.trim_start().starts_with("application/json"));
     if !is_json {
-        return error_response(
+        return Err(error_response(
             StatusCode::UNSUPPORTED_MEDIA_TYPE,
             "expected a JSON body (Content-Type: application/json)",
-        );
+        ));
     }
     let Ok(bytes) = to_bytes(body, MAX_BODY_BYTES).await else {
-        return error_response(
+        return Err(error_response(
             StatusCode::PAYLOAD_TOO_LARGE,
             format!("request body too large: at most {MAX_BODY_BYTES} bytes are accepted"),
-        );
+        ));
     };
-    let change: TaskChange = match serde_json::from_slice(&bytes) {
-        Ok(c) => c,
-        Err(e) => {
-            return error_response(StatusCode::BAD_REQUEST, format!("settings for {task}: {e}"))
-        }
-    };
-    if s.jobs.running() {
-        return error_response(
-            StatusCode::CONFLICT,
-            "a planning job is running; change the settings when it has finished",
-        );
-    }
-    let mut project = match load_project(&s.root).await {
-        Ok(p) => p,
-        Err(r) => return r,
-    };
-    let Some(t) = project.tasks.iter_mut().find(|t| t.task == task) else {
-        return error_response(
-            StatusCode::NOT_FOUND,
-            format!("the project has no settings for task '{task}'"),
-        );
-    };
-    if let Err(why) = change.apply(t) {
-        return error_response(StatusCode::BAD_REQUEST, format!("{task}: {why}"));
-    }
+    serde_json::from_slice(&bytes)
+        .map_err(|e| error_response(StatusCode::BAD_REQUEST, format!("{what}: {e}")))
+}
+
+/// Validate `project` and save it atomically as the folder's `project.toml`; the answer is the
+/// new [`ProjectView`]. `what` names the change in errors.
+pub(crate) async fn save_project(s: &AppState, project: Project, what: &str) -> Response {
     if let Err(e) = project.validate() {
         return error_response(
             StatusCode::UNPROCESSABLE_ENTITY,
-            format!("{task}: not saved, the settings are invalid: {e}"),
+            format!("{what}: not saved, the project would be invalid: {e}"),
         );
     }
     let path = s.root.join("project.toml");
@@ -251,4 +248,36 @@ pub(crate) async fn put_task(
             "cannot save project.toml: the saving task failed",
         ),
     }
+}
+
+/// `PUT /api/project/task/{task}` with a JSON [`TaskChange`]: validate, save atomically,
+/// answer the new [`ProjectView`].
+pub(crate) async fn put_task(
+    State(s): State<AppState>,
+    UrlPath(task): UrlPath<String>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    if let Some(r) = refuse_change(&s) {
+        return r;
+    }
+    let change: TaskChange = match json_body(&headers, body, &format!("settings for {task}")).await
+    {
+        Ok(c) => c,
+        Err(r) => return r,
+    };
+    let mut project = match load_project(&s.root).await {
+        Ok(p) => p,
+        Err(r) => return r,
+    };
+    let Some(t) = project.tasks.iter_mut().find(|t| t.task == task) else {
+        return error_response(
+            StatusCode::NOT_FOUND,
+            format!("the project has no settings for task '{task}'"),
+        );
+    };
+    if let Err(why) = change.apply(t) {
+        return error_response(StatusCode::BAD_REQUEST, format!("{task}: {why}"));
+    }
+    save_project(&s, project, &task).await
 }

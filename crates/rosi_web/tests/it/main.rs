@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used, reason = "tests: a panic is the failure report")]
 
 mod api;
+mod celledit;
 mod guard;
 mod job;
 mod paths;

@@ -1,0 +1,405 @@
+//! Editing the cell from the page: the poses of the holder, the workpiece and the robot bases
+//! (`PUT /api/project/pose/{object}`), and a new workpiece file (`PUT /api/project/workpiece`,
+//! the file's bytes as the body). Both save `project.toml` atomically; an uploaded file is
+//! checked before it is kept and written atomically under `input/` in the served folder, never
+//! anywhere else. Millimetres and degrees; orientations as fixed-axis rotations about x, then
+//! y, then z (`R = Rz · Ry · Rx`).
+
+use axum::body::{to_bytes, Body};
+use axum::extract::{Path as UrlPath, Query, State};
+use axum::http::{header, HeaderMap, StatusCode};
+use axum::response::Response;
+use rosi_cell::{Placement, Project, WorkpieceSource};
+use rosi_core::math::{Pose, Translation3, UnitQuaternion};
+use rosi_core::units::LengthUnit;
+use rosi_io::mesh::{MeshFormat, ReadOptions};
+use rosi_job::report::round;
+use serde::{Deserialize, Serialize};
+
+use crate::api::{error_response, load_project};
+use crate::settings::{json_body, refuse_change, save_project};
+use crate::AppState;
+
+/// The folder (inside the served one) that uploaded workpiece files go to.
+pub const UPLOAD_DIR: &str = "input";
+
+/// A pose in UI units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseEdit {
+    /// Position (mm).
+    pub position_mm: [f64; 3],
+    /// Fixed-axis rotations about x, y, z (degrees), applied in that order.
+    pub rpy_deg: [f64; 3],
+}
+
+impl PoseEdit {
+    /// The pose in UI units (rounded to 1 µm and 1e-6°).
+    #[must_use]
+    pub fn of(p: &Pose) -> Self {
+        let t = p.translation.vector;
+        let (r, pi, y) = p.rotation.euler_angles();
+        Self {
+            position_mm: [t.x, t.y, t.z].map(|c| round(c * 1e3, 6)),
+            rpy_deg: [r, pi, y].map(|a| round(a.to_degrees(), 6)),
+        }
+    }
+
+    /// The pose in SI units.
+    ///
+    /// # Errors
+    /// A field that is not a finite number, or a position beyond 100 m.
+    pub fn to_pose(&self) -> Result<Pose, String> {
+        let ok = |v: &[f64; 3], limit: f64| v.iter().all(|c| c.is_finite() && c.abs() <= limit);
+        if !ok(&self.position_mm, 1e5) {
+            return Err("position_mm: three finite numbers within ±100 m are needed".into());
+        }
+        if !ok(&self.rpy_deg, 1e4) {
+            return Err("rpy_deg: three finite angles (degrees) are needed".into());
+        }
+        let [x, y, z] = self.position_mm.map(|c| c * 1e-3);
+        let [r, p, w] = self.rpy_deg.map(f64::to_radians);
+        Ok(Pose::from_parts(
+            Translation3::new(x, y, z),
+            UnitQuaternion::from_euler_angles(r, p, w),
+        ))
+    }
+}
+
+/// The poses and the workpiece of the project, for the page.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CellEditView {
+    /// The holder's frame in the world.
+    pub holder: PoseEdit,
+    /// The workpiece frame in the holder's frame; `None` for the automatic placement
+    /// (centred, resting on the table).
+    pub workpiece: Option<PoseEdit>,
+    /// Every robot's base in the world, by task.
+    pub robots: Vec<(String, PoseEdit)>,
+    /// Where the geometry comes from: `builtin NAME (N triangles)` or the file's name.
+    pub workpiece_source: String,
+}
+
+/// The cell part of the project view.
+pub(crate) fn cell_edit_view(p: &Project) -> CellEditView {
+    CellEditView {
+        holder: PoseEdit::of(&p.holder.pose),
+        workpiece: match &p.workpiece.placement {
+            Placement::Auto => None,
+            Placement::Pose { pose } => Some(PoseEdit::of(pose)),
+        },
+        robots: p
+            .robots
+            .iter()
+            .map(|r| (r.task.clone(), PoseEdit::of(&r.base)))
+            .collect(),
+        workpiece_source: match &p.workpiece.source {
+            WorkpieceSource::Builtin { shape, triangles } => {
+                format!("builtin {shape} ({triangles} triangles)")
+            }
+            WorkpieceSource::File { path, units } => format!(
+                "{} ({units})",
+                path.file_name().map_or_else(
+                    || path.display().to_string(),
+                    |n| n.to_string_lossy().into()
+                )
+            ),
+        },
+    }
+}
+
+/// A pose change: a pose, or (for the workpiece only) `{"auto": true}`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+enum PoseChange {
+    Pose(PoseEdit),
+    Auto {
+        #[expect(dead_code, reason = "the field only selects this variant")]
+        auto: AutoTrue,
+    },
+}
+
+/// The literal `true`.
+#[derive(Clone, Copy, Debug)]
+struct AutoTrue;
+
+impl<'de> Deserialize<'de> for AutoTrue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        if bool::deserialize(d)? {
+            Ok(Self)
+        } else {
+            Err(serde::de::Error::custom("`auto` can only be true"))
+        }
+    }
+}
+
+/// `PUT /api/project/pose/{object}` (`holder`, `workpiece` or a robot's task) with a JSON
+/// [`PoseEdit`] (or `{"auto": true}` for the workpiece): validate, save, answer the project.
+pub(crate) async fn put_pose(
+    State(s): State<AppState>,
+    UrlPath(object): UrlPath<String>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    if let Some(r) = refuse_change(&s) {
+        return r;
+    }
+    let what = format!("pose of {object}");
+    let change: PoseChange = match json_body(&headers, body, &what).await {
+        Ok(c) => c,
+        Err(r) => return r,
+    };
+    let mut project = match load_project(&s.root).await {
+        Ok(p) => p,
+        Err(r) => return r,
+    };
+    let pose = match &change {
+        PoseChange::Pose(p) => match p.to_pose() {
+            Ok(p) => Some(p),
+            Err(why) => return error_response(StatusCode::BAD_REQUEST, format!("{what}: {why}")),
+        },
+        PoseChange::Auto { .. } => None,
+    };
+    match (object.as_str(), pose) {
+        ("holder", Some(p)) => project.holder.pose = p,
+        ("workpiece", Some(pose)) => project.workpiece.placement = Placement::Pose { pose },
+        ("workpiece", None) => project.workpiece.placement = Placement::Auto,
+        (_, None) => {
+            return error_response(
+                StatusCode::BAD_REQUEST,
+                format!("{what}: only the workpiece has an automatic placement"),
+            )
+        }
+        (task, Some(p)) => match project.robots.iter_mut().find(|r| r.task == task) {
+            Some(r) => r.base = p,
+            None => {
+                let tasks: Vec<&str> = project.robots.iter().map(|r| r.task.as_str()).collect();
+                return error_response(
+                    StatusCode::NOT_FOUND,
+                    format!(
+                        "no object '{object}' in the cell (holder, workpiece, {})",
+                        tasks.join(", ")
+                    ),
+                );
+            }
+        },
+    }
+    save_project(&s, project, &what).await
+}
+
+/// The query of an upload.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct UploadQuery {
+    /// The file's name (no folders): its extension gives the format.
+    name: String,
+    /// Length unit of a mesh file (`mm`, `m`, `in`); default mm. CAD files carry their own.
+    units: Option<String>,
+}
+
+/// What the upload's name and bytes are: a mesh format, or a CAD file (STEP or IGES).
+enum Kind {
+    Mesh(MeshFormat),
+    Step,
+    Iges,
+}
+
+/// The kind of a file name, or why the name is refused.
+fn kind_of(name: &str) -> Result<Kind, String> {
+    if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') || name.len() > 200 {
+        return Err(format!(
+            "'{name}': a plain file name is needed (no folders, not hidden, at most 200 characters)"
+        ));
+    }
+    if !name
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-' | ' '))
+    {
+        return Err(format!(
+            "'{name}': only letters, digits, space, '.', '_' and '-' are allowed in the name"
+        ));
+    }
+    let ext = name
+        .rsplit_once('.')
+        .map(|(_, e)| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    match ext.as_str() {
+        "step" | "stp" => Ok(Kind::Step),
+        "iges" | "igs" => Ok(Kind::Iges),
+        _ => MeshFormat::from_path(std::path::Path::new(name)).map(Kind::Mesh).ok_or_else(|| {
+            format!("'{name}': unknown file type (expected .stl, .obj, .ply, .step, .stp, .iges or .igs)")
+        }),
+    }
+}
+
+/// Check an upload's bytes: meshes are read in full (the error names the place), CAD files
+/// must start like one (the CAD import checks the rest when planning).
+fn check_upload(name: &str, kind: &Kind, units: LengthUnit, bytes: &[u8]) -> Result<(), String> {
+    match kind {
+        Kind::Mesh(format) => {
+            let opts = ReadOptions {
+                units,
+                ..ReadOptions::default()
+            };
+            rosi_io::mesh::read_mesh(bytes, *format, &opts)
+                .map(|_| ())
+                .map_err(|e| format!("{name}: {e}"))
+        }
+        Kind::Step => {
+            let head = String::from_utf8_lossy(&bytes[..bytes.len().min(64)]);
+            if head.trim_start().starts_with("ISO-10303-21") {
+                Ok(())
+            } else {
+                Err(format!(
+                    "{name}: not a STEP file (it must start with ISO-10303-21; at byte 0)"
+                ))
+            }
+        }
+        Kind::Iges => {
+            // Fixed 80-column records; the first is a start ('S') or flag ('F'/'G') record.
+            let first = bytes.split(|&b| b == b'\n').next().unwrap_or_default();
+            let first = first.strip_suffix(b"\r").unwrap_or(first);
+            if first.len() >= 73 && matches!(first[72], b'S' | b'F' | b'G') {
+                Ok(())
+            } else {
+                Err(format!(
+                    "{name}: not an IGES file (line 1 must be an 80-column record with S in column 73)"
+                ))
+            }
+        }
+    }
+}
+
+/// `PUT /api/project/workpiece?name=FILE[&units=mm]` with the file's bytes as the body: check
+/// it, keep it as `input/FILE` in the served folder (atomically), make it the project's
+/// workpiece with the automatic placement, save the project.
+pub(crate) async fn put_workpiece(
+    State(s): State<AppState>,
+    Query(q): Query<UploadQuery>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    if let Some(r) = refuse_change(&s) {
+        return r;
+    }
+    let limit = s.max_upload_bytes;
+    let too_large = || {
+        error_response(
+            StatusCode::PAYLOAD_TOO_LARGE,
+            format!(
+                "upload of {} refused: larger than the limit of {limit} bytes ({:.0} MiB; \
+                 rosi3d serve --max-upload-mb)",
+                q.name,
+                limit as f64 / (1024.0 * 1024.0)
+            ),
+        )
+    };
+    let declared = headers
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    if declared.is_some_and(|n| n > limit as u64) {
+        return too_large();
+    }
+    let kind = match kind_of(&q.name) {
+        Ok(k) => k,
+        Err(why) => return error_response(StatusCode::BAD_REQUEST, why),
+    };
+    let units = match q.units.as_deref().map(str::parse::<LengthUnit>) {
+        None => LengthUnit::Mm,
+        Some(Ok(u)) => u,
+        Some(Err(why)) => return error_response(StatusCode::BAD_REQUEST, format!("units: {why}")),
+    };
+    let Ok(bytes) = to_bytes(body, limit).await else {
+        return too_large();
+    };
+    let mut project = match load_project(&s.root).await {
+        Ok(p) => p,
+        Err(r) => return r,
+    };
+    let name = q.name.clone();
+    let dir = s.root.join(UPLOAD_DIR);
+    let stored = tokio::task::spawn_blocking(move || {
+        check_upload(&name, &kind, units, &bytes)
+            .map_err(|why| (StatusCode::UNPROCESSABLE_ENTITY, why))?;
+        let io = |e: std::io::Error| {
+            (
+                StatusCode::INTERNAL_SERVER_ERROR,
+                format!("cannot store {UPLOAD_DIR}/{name}: {e}"),
+            )
+        };
+        std::fs::create_dir_all(&dir).map_err(io)?;
+        let path = dir.join(&name);
+        rosi_io::mesh::write_atomic(&path, |w| w.write_all(&bytes)).map_err(io)?;
+        Ok::<_, (StatusCode, String)>(path)
+    })
+    .await;
+    let path = match stored {
+        Ok(Ok(v)) => v,
+        Ok(Err((status, why))) => return error_response(status, why),
+        Err(_) => {
+            return error_response(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                "cannot store the upload: the storing task failed",
+            )
+        }
+    };
+    project.workpiece.source = WorkpieceSource::File { path, units };
+    // A new part's own frame says nothing about how it should sit: place it automatically.
+    project.workpiece.placement = Placement::Auto;
+    save_project(&s, project, &format!("workpiece {}", q.name)).await
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "tests")]
+    use super::*;
+
+    #[test]
+    fn poses_round_trip_through_ui_units() {
+        let p = PoseEdit {
+            position_mm: [120.5, -30.0, 800.0],
+            rpy_deg: [10.0, -20.0, 135.0],
+        };
+        let back = PoseEdit::of(&p.to_pose().unwrap());
+        for k in 0..3 {
+            assert!((back.position_mm[k] - p.position_mm[k]).abs() < 1e-6);
+            assert!((back.rpy_deg[k] - p.rpy_deg[k]).abs() < 1e-6, "{back:?}");
+        }
+        let bad = PoseEdit {
+            position_mm: [f64::NAN, 0.0, 0.0],
+            ..p
+        };
+        assert!(bad.to_pose().unwrap_err().contains("position_mm"));
+    }
+
+    #[test]
+    fn upload_names_are_plain_files_of_known_types() {
+        for bad in ["../x.stl", "a/b.stl", ".hidden.stl", "x.exe", "", "a;b.stl"] {
+            assert!(kind_of(bad).is_err(), "{bad}");
+        }
+        assert!(matches!(kind_of("Part 1.STP"), Ok(Kind::Step)));
+        assert!(matches!(kind_of("p.igs"), Ok(Kind::Iges)));
+        assert!(matches!(kind_of("p.ply"), Ok(Kind::Mesh(MeshFormat::Ply))));
+    }
+
+    #[test]
+    fn uploads_are_checked_before_they_are_kept() {
+        let stl = kind_of("t.stl").unwrap();
+        let err = check_upload(
+            "t.stl",
+            &stl,
+            LengthUnit::Mm,
+            b"solid t\nfacet normal 0 0 1\n",
+        )
+        .unwrap_err();
+        assert!(err.starts_with("t.stl: "), "{err}");
+        let tri = b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+        assert!(check_upload("t.stl", &stl, LengthUnit::Mm, tri).is_ok());
+        let step = kind_of("p.step").unwrap();
+        assert!(check_upload("p.step", &step, LengthUnit::Mm, b"ISO-10303-21;\nHEADER;").is_ok());
+        assert!(check_upload("p.step", &step, LengthUnit::Mm, b"solid x")
+            .unwrap_err()
+            .contains("not a STEP file"));
+    }
+}

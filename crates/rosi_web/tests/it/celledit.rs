@@ -1,0 +1,264 @@
+//! Editing the cell: poses saved and read back, workpiece uploads checked, stored inside the
+//! folder and refused when too large, misnamed or malformed.
+
+use axum::body::Body;
+use axum::http::{Method, StatusCode};
+use rosi_cell::{Placement, WorkpieceSource};
+
+use crate::util::{get, send, Folder, HOST};
+
+const JSON: (&str, &str) = ("content-type", "application/json");
+const BYTES: (&str, &str) = ("content-type", "application/octet-stream");
+
+/// An ASCII STL of a unit tetrahedron (mm).
+fn tetrahedron() -> String {
+    let v = [
+        [0.0, 0.0, 0.0],
+        [30.0, 0.0, 0.0],
+        [0.0, 30.0, 0.0],
+        [0.0, 0.0, 30.0],
+    ];
+    let mut s = String::from("solid t\n");
+    for f in [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]] {
+        s += "facet normal 0 0 0\nouter loop\n";
+        for i in f {
+            let p: [f64; 3] = v[i];
+            s += &format!("vertex {} {} {}\n", p[0], p[1], p[2]);
+        }
+        s += "endloop\nendfacet\n";
+    }
+    s + "endsolid t\n"
+}
+
+#[tokio::test]
+async fn poses_are_saved_and_read_back() {
+    let f = Folder::planned();
+    let r = f.router();
+    let p = get(&r, "/api/project").await.json();
+    assert!(
+        p["cell"]["workpiece"].is_null(),
+        "automatic placement: {}",
+        p["cell"]
+    );
+    assert!(p["cell"]["workpiece_source"]
+        .as_str()
+        .unwrap()
+        .starts_with("builtin demonstrator"));
+    let body = r#"{"position_mm": [10, -20, 5], "rpy_deg": [0, 0, 30]}"#;
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/pose/workpiece",
+        &[("host", HOST), JSON],
+        Body::from(body),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    assert_eq!(a.json()["cell"]["workpiece"]["rpy_deg"][2], 30.0);
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/pose/T_ROB2",
+        &[("host", HOST), JSON],
+        Body::from(r#"{"position_mm": [0, 1100, 0], "rpy_deg": [0, 0, 0]}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let saved = rosi_io::project::load(&f.path().join("project.toml")).unwrap();
+    let Placement::Pose { pose } = saved.workpiece.placement else {
+        panic!("the workpiece pose was not saved");
+    };
+    assert!(
+        (pose.translation.vector - rosi_core::math::Vector3::new(0.010, -0.020, 0.005)).norm()
+            < 1e-12
+    );
+    assert!((pose.rotation.angle() - 30f64.to_radians()).abs() < 1e-9);
+    let base = &saved
+        .robots
+        .iter()
+        .find(|r| r.task == "T_ROB2")
+        .unwrap()
+        .base;
+    assert!((base.translation.vector.y - 1.1).abs() < 1e-12);
+    // Back to the automatic placement.
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/pose/workpiece",
+        &[("host", HOST), JSON],
+        Body::from(r#"{"auto": true}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    assert!(a.json()["cell"]["workpiece"].is_null());
+}
+
+#[tokio::test]
+async fn bad_poses_are_refused_and_nothing_is_saved() {
+    let f = Folder::planned();
+    let r = f.router();
+    let before = std::fs::read(f.path().join("project.toml")).unwrap();
+    for (object, body, status, needle) in [
+        (
+            "workpiece",
+            r#"{"position_mm": [0, 0], "rpy_deg": [0, 0, 0]}"#,
+            StatusCode::BAD_REQUEST,
+            "pose of workpiece",
+        ),
+        (
+            "holder",
+            r#"{"position_mm": [1e9, 0, 0], "rpy_deg": [0, 0, 0]}"#,
+            StatusCode::BAD_REQUEST,
+            "within ±100 m",
+        ),
+        (
+            "holder",
+            r#"{"auto": true}"#,
+            StatusCode::BAD_REQUEST,
+            "only the workpiece",
+        ),
+        (
+            "T_ROB9",
+            r#"{"position_mm": [0, 0, 0], "rpy_deg": [0, 0, 0]}"#,
+            StatusCode::NOT_FOUND,
+            "no object 'T_ROB9'",
+        ),
+    ] {
+        let a = send(
+            &r,
+            Method::PUT,
+            &format!("/api/project/pose/{object}"),
+            &[("host", HOST), JSON],
+            Body::from(body),
+        )
+        .await;
+        assert_eq!(a.status, status, "{object} {body}: {}", a.text());
+        assert!(a.error().contains(needle), "{object} {body}: {}", a.error());
+    }
+    assert_eq!(
+        std::fs::read(f.path().join("project.toml")).unwrap(),
+        before
+    );
+}
+
+#[tokio::test]
+async fn an_uploaded_mesh_becomes_the_workpiece_inside_the_folder() {
+    let f = Folder::planned();
+    let r = f.router();
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/workpiece?name=tetra%201.stl&units=mm",
+        &[("host", HOST), BYTES],
+        Body::from(tetrahedron()),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    assert_eq!(a.json()["cell"]["workpiece_source"], "tetra 1.stl (mm)");
+    let stored = f.path().join(rosi_web::UPLOAD_DIR).join("tetra 1.stl");
+    assert_eq!(std::fs::read_to_string(&stored).unwrap(), tetrahedron());
+    let saved = rosi_io::project::load(&f.path().join("project.toml")).unwrap();
+    match &saved.workpiece.source {
+        WorkpieceSource::File { path, .. } => {
+            assert_eq!(path.canonicalize().unwrap(), stored.canonicalize().unwrap());
+        }
+        other => panic!("not a file workpiece: {other:?}"),
+    }
+    // The project file refers to it relative to itself, so the folder can move.
+    let text = std::fs::read_to_string(f.path().join("project.toml")).unwrap();
+    assert!(text.contains("input/tetra 1.stl"), "{text}");
+}
+
+#[tokio::test]
+async fn uploads_that_are_too_large_misnamed_or_malformed_are_refused() {
+    let f = Folder::planned();
+    let small = rosi_web::router(&rosi_web::ServeOptions {
+        root: f.path().to_path_buf(),
+        port: crate::util::PORT,
+        frontend: rosi_web::Frontend::Fallback,
+        max_upload_bytes: 1000,
+        ..Default::default()
+    })
+    .unwrap();
+    let before = std::fs::read(f.path().join("project.toml")).unwrap();
+    let big = "x".repeat(5000);
+    for (uri, body, status, needle) in [
+        (
+            "/api/project/workpiece?name=big.stl",
+            big.clone(),
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "larger than the limit of 1000 bytes",
+        ),
+        (
+            "/api/project/workpiece?name=..%2Fescape.stl",
+            "solid".to_owned(),
+            StatusCode::BAD_REQUEST,
+            "a plain file name is needed",
+        ),
+        (
+            "/api/project/workpiece?name=run.sh",
+            "solid".to_owned(),
+            StatusCode::BAD_REQUEST,
+            "unknown file type",
+        ),
+        (
+            "/api/project/workpiece?name=bad.stl",
+            "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n".to_owned(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "bad.stl: ",
+        ),
+        (
+            "/api/project/workpiece?name=p.step",
+            "solid t".to_owned(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "not a STEP file",
+        ),
+        (
+            "/api/project/workpiece?name=t.stl&units=furlong",
+            "solid".to_owned(),
+            StatusCode::BAD_REQUEST,
+            "unknown length unit",
+        ),
+    ] {
+        let a = send(
+            &small,
+            Method::PUT,
+            uri,
+            &[("host", HOST), BYTES],
+            Body::from(body),
+        )
+        .await;
+        assert_eq!(a.status, status, "{uri}: {}", a.text());
+        assert!(a.error().contains(needle), "{uri}: {}", a.error());
+    }
+    assert_eq!(
+        std::fs::read(f.path().join("project.toml")).unwrap(),
+        before
+    );
+    assert!(!f.path().join("escape.stl").exists());
+    assert!(
+        !f.path().join(rosi_web::UPLOAD_DIR).join("bad.stl").exists(),
+        "a malformed file is not kept"
+    );
+    // A foreign Host is refused before anything is read.
+    let a = send(
+        &small,
+        Method::PUT,
+        "/api/project/workpiece?name=t.stl",
+        &[("host", "evil.example:8787"), BYTES],
+        Body::from(tetrahedron()),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::FORBIDDEN, "{}", a.text());
+    // Read-only refuses uploads too.
+    let a = send(
+        &f.router_with(true),
+        Method::PUT,
+        "/api/project/workpiece?name=t.stl",
+        &[("host", HOST), BYTES],
+        Body::from(tetrahedron()),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::FORBIDDEN);
+    assert!(a.error().contains("read-only"), "{}", a.error());
+}
