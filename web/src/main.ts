@@ -64,6 +64,7 @@ async function loadAll(): Promise<void> {
   if (cell) scene.setCell(cell);
   const stl = await getBytes('/api/workpiece.stl');
   if (stl) await scene.setWorkpiece(stl);
+  showPlacement();
   await loadFolderLayers();
   await loadMotion();
   buildTree();
@@ -451,6 +452,96 @@ function buildSettings(): void {
 
 const POSE_FIELDS = ['x', 'y', 'z', 'rx', 'ry', 'rz'] as const;
 
+/** A UI pose (mm, fixed-axis x-y-z degrees) as a matrix, and back. */
+function editMatrix(p: PoseEdit): THREE.Matrix4 {
+  const [rx, ry, rz] = p.rpy_deg.map((d) => THREE.MathUtils.degToRad(d));
+  // R = Rz · Ry · Rx: three.js's Euler order 'ZYX'.
+  const m = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(rx, ry, rz, 'ZYX'));
+  m.setPosition(...p.position_mm);
+  return m;
+}
+
+function matrixEdit(m: THREE.Matrix4): PoseEdit {
+  const e = new THREE.Euler().setFromRotationMatrix(m, 'ZYX');
+  const t = new THREE.Vector3().setFromMatrixPosition(m);
+  const r = (v: number, d = 3) => Number(v.toFixed(d));
+  return {
+    position_mm: [r(t.x), r(t.y), r(t.z)],
+    rpy_deg: [r(THREE.MathUtils.radToDeg(e.x), 4), r(THREE.MathUtils.radToDeg(e.y), 4), r(THREE.MathUtils.radToDeg(e.z), 4)],
+  };
+}
+
+/** The pose to save for cell object `id` after the gizmo moved it by `delta` (world, mm). */
+function movedPose(id: string, delta: THREE.Matrix4): PoseEdit | null {
+  const c = state.project?.cell;
+  if (!c) return null;
+  const table = editMatrix(c.holder);
+  if (id === 'holder') return matrixEdit(delta.multiply(table));
+  if (id === 'workpiece') {
+    // The shown mesh is the planned one: its frame sat at the work object's user frame.
+    const uframe = state.report?.work_object?.uframe;
+    if (!uframe) return null;
+    const world = delta.multiply(poseMatrix(uframe));
+    return matrixEdit(table.invert().multiply(world));
+  }
+  const base = c.robots.find(([task]) => task === id)?.[1];
+  return base ? matrixEdit(delta.multiply(editMatrix(base))) : null;
+}
+
+/** Draw the planned workpiece where the project now places it (a saved pose not planned yet):
+ *  the layer moves by table · placement · (planned work object)⁻¹. */
+function showPlacement(): void {
+  const c = state.project?.cell;
+  const uframe = state.report?.work_object?.uframe;
+  const g = scene.layer('workpiece').group;
+  const m = new THREE.Matrix4();
+  if (c?.workpiece && uframe) m.copy(editMatrix(c.holder).multiply(editMatrix(c.workpiece)).multiply(poseMatrix(uframe).invert()));
+  m.decompose(g.position, g.quaternion, g.scale);
+  g.updateMatrix();
+  scene.invalidate();
+}
+
+async function savePose(id: string, body: unknown): Promise<boolean> {
+  try {
+    state.project = await sendJson('PUT', `/api/project/pose/${id}`, body);
+    logLine(`pose of ${id} saved to project.toml (plan again to apply it)`);
+    if (id === 'workpiece') showPlacement();
+    else {
+      // Robots and table are drawn from project.toml: draw them where they are now.
+      const cell = await getJson<CellView>('/api/cell');
+      if (cell) {
+        state.cell = cell;
+        scene.setCell(cell);
+      }
+    }
+    buildCellEdit();
+    return true;
+  } catch (e) {
+    logLine(`pose of ${id}: ${(e as Error).message}`);
+    return false;
+  }
+}
+
+function gizmoMode(): 'translate' | 'rotate' {
+  return ($<HTMLSelectElement>('gizmo-mode')?.value as 'translate' | 'rotate') ?? 'translate';
+}
+
+/** Attach the drag gizmo to cell object `id` (or detach it); a drag saves the new pose. */
+function dragObject(id: string | null): void {
+  scene.attachGizmo(id, gizmoMode(), async (delta) => {
+    if (id === null) return;
+    const pose = movedPose(id, delta);
+    if (!pose) {
+      logLine(`pose of ${id}: cannot tell the new pose (no planned work object)`);
+      return;
+    }
+    await savePose(id, pose);
+    // The rebuilt robots and table are new objects: follow them.
+    if (id !== 'workpiece') dragObject(id);
+  });
+  document.querySelectorAll('[data-drag]').forEach((b) => b.classList.toggle('on', (b as HTMLElement).dataset.drag === id));
+}
+
 /** The poses of holder, workpiece and robot bases, and the workpiece file: edited here, saved
  *  to project.toml by the server (plan again to apply them). */
 function buildCellEdit(): void {
@@ -462,6 +553,13 @@ function buildCellEdit(): void {
     return;
   }
   const c = p.cell;
+  const modeLab = el('label', {}, 'gizmo ');
+  const mode = el('select', { id: 'gizmo-mode', 'data-testid': 'gizmo-mode' }) as HTMLSelectElement;
+  for (const m of ['translate', 'rotate']) mode.append(el('option', { value: m }, m));
+  mode.value = scene.gizmo.getMode() === 'rotate' ? 'rotate' : 'translate';
+  mode.addEventListener('change', () => scene.gizmo.setMode(gizmoMode()));
+  modeLab.append(mode);
+  form.append(modeLab);
   const objects: [string, string, PoseEdit | null][] = [
     ['holder', 'table (world)', c.holder],
     ['workpiece', 'workpiece (on the table)', c.workpiece],
@@ -499,15 +597,13 @@ function buildCellEdit(): void {
     save.addEventListener('click', async () => {
       const v = inputs.map((i) => Number(i.value));
       const body = auto?.checked ? { auto: true } : { position_mm: v.slice(0, 3), rpy_deg: v.slice(3, 6) };
-      try {
-        state.project = await sendJson('PUT', `/api/project/pose/${id}`, body);
-        logLine(`pose of ${id} saved to project.toml (plan again to apply it)`);
-        buildCellEdit();
-      } catch (e) {
-        logLine(`pose of ${id}: ${(e as Error).message}`);
-      }
+      await savePose(id, body);
     });
-    fs.append(save);
+    const drag = el('button', { type: 'button', 'data-testid': `pose-drag-${id}`, 'data-drag': id, title: 'move it with the gizmo in the 3-D view' }, 'Drag') as HTMLButtonElement;
+    drag.disabled = !p.editable;
+    if (scene.draggedId === id) drag.classList.add('on');
+    drag.addEventListener('click', () => dragObject(scene.draggedId === id ? null : id));
+    fs.append(save, ' ', drag);
     form.append(fs);
   }
   // The workpiece file.

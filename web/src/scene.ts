@@ -2,6 +2,7 @@
 // World frame: z up, millimetres (as the server answers).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { TransformControls } from 'three/examples/jsm/controls/TransformControls.js';
 import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 import * as BufferGeometryUtils from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 import type { CellView, PoseMm, RobotView, ShapeView, SolidView } from './api';
@@ -157,6 +158,11 @@ export class CellScene {
   readonly robots = new Map<string, RobotRig>();
   readonly layers = new Map<string, Layer>();
   workpiece: THREE.Mesh | null = null;
+  /** The drag gizmo (translate or rotate), attached to one object at a time. */
+  readonly gizmo: TransformControls;
+  /** What the gizmo moves, and what to do when a drag ends. */
+  private dragged: { id: string; object: THREE.Object3D; onEnd: (delta: THREE.Matrix4) => void } | null = null;
+  private pivot: THREE.Object3D | null = null;
   private normalsLines: THREE.LineSegments | null = null;
   private mode: DisplayMode = 'smooth';
   private baseColours: Float32Array | null = null;
@@ -174,6 +180,18 @@ export class CellScene {
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.target.set(0, 0, 700);
     this.controls.addEventListener('change', () => (this.dirty = true));
+    this.gizmo = new TransformControls(this.camera, canvas);
+    this.gizmo.setSpace('world');
+    this.gizmo.addEventListener('change', () => (this.dirty = true));
+    this.gizmo.addEventListener('objectChange', () => this.pivot?.userData.follow?.());
+    this.gizmo.addEventListener('dragging-changed', (e) => {
+      this.controls.enabled = !e.value;
+      // A drag's end: the object's transform since it was attached is the move.
+      if (!e.value && this.dragged) {
+        this.dragged.object.updateMatrix();
+        this.dragged.onEnd(this.dragged.object.matrix.clone());
+      }
+    });
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.6));
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);
     sun.position.set(2000, -3000, 5000);
@@ -182,6 +200,7 @@ export class CellScene {
     grid.rotation.x = Math.PI / 2;
     this.scene.add(grid);
     this.scene.add(new THREE.AxesHelper(500));
+    this.scene.add(this.gizmo.getHelper());
     for (const [id, label] of [
       ['robots', 'robots and tools'],
       ['table', 'table'],
@@ -215,6 +234,60 @@ export class CellScene {
 
   invalidate(): void {
     this.dirty = true;
+  }
+
+  /** The object the gizmo moves for a cell object: a robot's rig, the table or the workpiece
+   *  layer; each sits at the identity until moved, so its transform is the move in the world. */
+  dragTarget(id: string): THREE.Object3D | null {
+    if (id === 'holder') return this.layer('table').group;
+    if (id === 'workpiece') return this.layer('workpiece').group;
+    return this.robots.get(id)?.root ?? null;
+  }
+
+  /** Attach the gizmo to cell object `id` (`null`: detach); `onEnd` gets the object's move in
+   *  the world (mm, all moves since it was drawn) after every drag. The gizmo sits at the
+   *  centre of the object's box, so it rotates the object about its middle. */
+  attachGizmo(id: string | null, mode: 'translate' | 'rotate', onEnd: (delta: THREE.Matrix4) => void): boolean {
+    const object = id === null ? null : this.dragTarget(id);
+    this.gizmo.detach();
+    if (this.pivot) this.scene.remove(this.pivot);
+    this.pivot = null;
+    this.dragged = null;
+    if (object && id !== null) {
+      const centre = new THREE.Box3().setFromObject(object).getCenter(new THREE.Vector3());
+      const pivot = new THREE.Object3D();
+      pivot.position.copy(centre);
+      pivot.updateMatrix();
+      this.scene.add(pivot);
+      object.updateMatrix();
+      // object = pivot · pivot₀⁻¹ · object₀ while dragging.
+      const rest = pivot.matrix.clone().invert().multiply(object.matrix);
+      pivot.userData.follow = () => {
+        pivot.updateMatrix();
+        const m = pivot.matrix.clone().multiply(rest);
+        m.decompose(object.position, object.quaternion, object.scale);
+        object.updateMatrix();
+      };
+      this.gizmo.attach(pivot);
+      this.gizmo.setMode(mode);
+      this.pivot = pivot;
+      this.dragged = { id, object, onEnd };
+    }
+    this.dirty = true;
+    return object !== null;
+  }
+
+  /** Where the gizmo's centre is on the canvas (CSS pixels from its top left), for tests. */
+  gizmoOnCanvas(): [number, number] | null {
+    if (!this.pivot) return null;
+    const p = this.pivot.getWorldPosition(new THREE.Vector3()).project(this.camera);
+    const c = this.renderer.domElement;
+    return [((p.x + 1) / 2) * c.clientWidth, ((1 - p.y) / 2) * c.clientHeight];
+  }
+
+  /** The id of the object the gizmo is attached to. */
+  get draggedId(): string | null {
+    return this.dragged?.id ?? null;
   }
 
   resize(): void {
@@ -261,6 +334,9 @@ export class CellScene {
     }
     this.layer('robots').available = true;
     const tg = this.clearLayer('table');
+    // The new table pose is in its frame: the layer itself goes back to where it was.
+    tg.matrix.identity();
+    tg.matrix.decompose(tg.position, tg.quaternion, tg.scale);
     const t = cell.table;
     const top = 40;
     const mat = new THREE.MeshStandardMaterial({ color: 0x9c8a70, roughness: 0.8 });
@@ -284,6 +360,8 @@ export class CellScene {
 
   async setWorkpiece(stl: ArrayBuffer): Promise<void> {
     const g = this.clearLayer('workpiece');
+    g.matrix.identity();
+    g.matrix.decompose(g.position, g.quaternion, g.scale);
     this.normalsLines = null;
     const raw = new STLLoader().parse(stl);
     raw.deleteAttribute('normal');

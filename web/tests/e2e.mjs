@@ -208,6 +208,25 @@ try {
   const wx = Number(await page.inputValue('[data-testid="pose-workpiece-x"]'));
   const wrz = Number(await page.inputValue('[data-testid="pose-workpiece-rz"]'));
   check(wx === 25 && Math.abs(wrz - 15) < 1e-6, `workpiece pose saved and reloaded: x ${wx} mm, rz ${wrz}°`);
+  // Drag the workpiece with the gizmo: a real pointer drag from the gizmo's centre.
+  await page.click('[data-testid="pose-drag-workpiece"]');
+  await settle(page);
+  const at = await page.evaluate(() => window.rosi.scene.gizmoOnCanvas());
+  const box = await page.locator('#canvas').boundingBox();
+  check(at !== null, `gizmo attached to the workpiece at ${JSON.stringify(at)}`);
+  if (at) {
+    const [gx, gy] = [box.x + at[0], box.y + at[1]];
+    await page.mouse.move(gx, gy);
+    await page.mouse.down();
+    for (let k = 1; k <= 10; k++) await page.mouse.move(gx + 8 * k, gy, { steps: 1 });
+    await page.mouse.up();
+    await page.waitForFunction(() => (document.getElementById('log').textContent.match(/pose of workpiece saved/g) ?? []).length >= 1, null, { timeout: 10000 }).catch(() => {});
+    const moved = Number(await page.inputValue('[data-testid="pose-workpiece-x"]'));
+    const saved = (await page.textContent('#log')).match(/pose of workpiece saved/g)?.length ?? 0;
+    check(saved >= 1 && moved !== wx, `dragging the workpiece saves its new pose: x ${wx} → ${moved} mm`);
+    await page.screenshot({ path: path.join(artifacts, 'gizmo.png') });
+  }
+  await page.click('[data-testid="pose-drag-workpiece"]');
   const facets = [[[0, 0, 0], [0, 40, 0], [40, 0, 0]], [[0, 0, 0], [40, 0, 0], [0, 0, 40]], [[0, 0, 0], [0, 0, 40], [0, 40, 0]], [[40, 0, 0], [0, 40, 0], [0, 0, 40]]];
   const stl = `solid t\n${facets.map((f) => `facet normal 0 0 0\nouter loop\n${f.map((v) => `vertex ${v.join(' ')}\n`).join('')}endloop\nendfacet\n`).join('')}endsolid t\n`;
   await page.setInputFiles('[data-testid="upload-file"]', { name: 'tetra.stl', mimeType: 'model/stl', buffer: Buffer.from(stl) });
