@@ -11,7 +11,8 @@ export function extractFaceValues(doc: unknown, triangles: number, key: RegExp, 
     if (found || depth > 4 || v === null || typeof v !== 'object') return;
     if (Array.isArray(v)) {
       if (key.test(name) && v.length === triangles && v.every((x) => x === null || typeof x === 'number')) {
-        if (!ints || v.every((x) => x === null || Number.isInteger(x))) found = v.map((x) => (x === null ? -1 : x));
+        // null: no value there (-1 for ids, NaN for measurements).
+        if (!ints || v.every((x) => x === null || Number.isInteger(x))) found = v.map((x) => (x === null ? (ints ? -1 : NaN) : x));
       }
       return;
     }

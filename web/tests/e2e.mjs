@@ -137,6 +137,22 @@ try {
   await page.selectOption('#display-mode', 'smooth');
   const available = await page.evaluate(() => [...window.rosi.scene.layers.values()].filter((l) => l.available).map((l) => l.id));
   log('layers with data:', available.join(', '));
+  // faces.json: patches and film per triangle.
+  check(available.includes('patches') && available.includes('coating'), `patch and film layers have data (${available.join(', ')})`);
+  const layerOn = {};
+  for (const id of ['patches', 'coating']) layerOn[id] = await page.isChecked(`#layer-${id}`);
+  for (const id of ['patches', 'coating']) await page.uncheck(`#layer-${id}`);
+  await settle(page);
+  const plain = await canvasStats(page);
+  for (const id of ['patches', 'coating']) {
+    await page.check(`#layer-${id}`);
+    await settle(page);
+    const shown = await canvasStats(page);
+    check(shown.hash !== plain.hash, `the ${id} layer colours the workpiece`);
+    await page.screenshot({ path: path.join(artifacts, `${id}.png`) });
+    await page.uncheck(`#layer-${id}`);
+  }
+  for (const id of ['patches', 'coating']) if (layerOn[id]) await page.check(`#layer-${id}`);
 
   // ---- robots move: the simulation when motion is planned, else the joint sliders
   const hasMotion = await page.evaluate(() => window.rosi.state.motion.size > 0);

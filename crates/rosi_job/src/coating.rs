@@ -462,8 +462,9 @@ pub fn with_coating_section(html: &str, section: &str) -> String {
 }
 
 /// Recompute the coating of an existing output folder (`project.toml`, `workpiece.stl` in the
-/// world frame, `<task>/motion.json` per task) and rewrite `report.json` (its `coating` entry)
-/// and `report.html` (its coating section).
+/// world frame, `<task>/motion.json` per task) and rewrite `report.json` (its `coating` entry),
+/// `report.html` (its coating section) and the film and dose of `faces.json` (when it is there
+/// and matches the mesh).
 ///
 /// # Errors
 /// [`JobError::Input`] when a file is missing or unusable (naming it), [`JobError::Io`] when the
@@ -530,6 +531,24 @@ pub fn simulate_folder(out: &Path) -> Result<FolderCoating, JobError> {
         }
     })?;
     files.push(rh);
+    // The per-face data keeps its patches and CAD faces (workpiece.stl has neither) and gets
+    // the new film and dose.
+    let fj = out.join("faces.json");
+    if let Some(mut faces) = std::fs::read_to_string(&fj)
+        .ok()
+        .and_then(|t| serde_json::from_str::<crate::faces::FacesFile>(&t).ok())
+        .filter(|f| f.triangles == world.face_count())
+    {
+        faces.set_coating(Some(&coating));
+        let json = faces.to_json();
+        rosi_io::mesh::write_atomic(&fj, |w| w.write_all(json.as_bytes())).map_err(|source| {
+            JobError::Io {
+                path: fj.clone(),
+                source,
+            }
+        })?;
+        files.push(fj);
+    }
     Ok(FolderCoating {
         coating,
         figures,

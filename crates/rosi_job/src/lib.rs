@@ -8,6 +8,7 @@
 //! [`report::Report`].
 
 pub mod coating;
+pub mod faces;
 pub mod feasibility;
 pub mod figures;
 pub mod levelling;

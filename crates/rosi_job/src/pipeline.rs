@@ -614,6 +614,10 @@ pub fn plan(
         &world,
         &[paths_html.as_str(), coating_html.as_str()],
     )?;
+    let p = out_dir.join("faces.json");
+    let json = crate::faces::FacesFile::new(&world, &segmentation, coating.as_ref()).to_json();
+    rosi_io::mesh::write_atomic(&p, |w| w.write_all(json.as_bytes())).map_err(io_err(&p))?;
+    files.push(p);
     let p = out_dir.join("paths.json");
     let doc = rosi_io::paths_file::PathsFile::new(
         rosi_io::paths_file::WorkpieceKey::new(&mesh, &wobj),
