@@ -96,6 +96,10 @@ export interface CellEditView {
   workpiece: PoseEdit | null;
   robots: [string, PoseEdit][];
   workpiece_source: string;
+  /** Spray only these CAD faces (null: all). */
+  only_cad_faces: number[] | null;
+  /** Never spray these CAD faces. */
+  skip_cad_faces: number[];
 }
 
 export interface ProjectView { name: string; tasks: TaskView[]; editable: boolean; cell: CellEditView; }

@@ -16,6 +16,10 @@ const TASK_COLOUR: Record<string, number> = { T_ROB1: 0xd05000, T_ROB2: 0x1050c0
 
 interface State {
   cell: CellView | null;
+  /** The CAD face of every workpiece triangle (faces.json), when the part has them. */
+  cadFace: Int32Array | null;
+  /** Whether a click on the workpiece toggles its CAD face's exclusion from spraying. */
+  picking: boolean;
   report: any;
   files: FileEntry[];
   motion: Map<string, MotionView>;
@@ -27,7 +31,7 @@ interface State {
   speed: number;
 }
 const state: State = {
-  cell: null, report: null, files: [], motion: new Map(), project: null,
+  cell: null, cadFace: null, picking: false, report: null, files: [], motion: new Map(), project: null,
   time: 0, t0: 0, t1: 0, playing: false, speed: 1,
 };
 // For tests and the curious: window.rosi.
@@ -97,13 +101,16 @@ async function loadFolderLayers(): Promise<void> {
   }
   let patches: Int32Array | null = null;
   let coating: Float32Array | null = null;
+  state.cadFace = null;
   const paths: ReturnType<typeof extractPaths> = [];
   for (const { name, doc } of docs) {
     patches ??= extractFaceValues(doc, tris, /patch|segment/i, true) as Int32Array | null;
+    state.cadFace ??= extractFaceValues(doc, tris, /^cad_face$/, true) as Int32Array | null;
     coating ??= extractFaceValues(doc, tris, /thick|film|coat/i, false) as Float32Array | null;
     for (const p of extractPaths(doc, name)) paths.push(p);
   }
   scene.setPatches(patches);
+  markSkipped();
   const range = scene.setCoating(coating);
   drawColourBar(range);
   // Paths from path files (world frame), else from the programs' targets (below, with motion).
@@ -522,6 +529,52 @@ async function savePose(id: string, body: unknown): Promise<boolean> {
   }
 }
 
+/** Mark the triangles of CAD faces left out of spraying. */
+function markSkipped(): void {
+  const c = state.project?.cell;
+  const ids = state.cadFace;
+  if (!c || !ids) {
+    scene.setMarked(null);
+    return;
+  }
+  const skip = new Set(c.skip_cad_faces);
+  const only = c.only_cad_faces ? new Set(c.only_cad_faces) : null;
+  scene.setMarked(Uint8Array.from(ids, (id) => (skip.has(id) || (only !== null && !only.has(id)) ? 1 : 0)));
+}
+
+async function savePaint(change: { skip_cad_faces?: number[]; only_cad_faces?: number[] | null }, what: string): Promise<void> {
+  try {
+    state.project = await sendJson('PUT', '/api/project/paint', change);
+    logLine(`${what} (saved to project.toml; plan again to apply it)`);
+    buildCellEdit();
+    markSkipped();
+  } catch (e) {
+    logLine(`paint selection: ${(e as Error).message}`);
+  }
+}
+
+/** A click (not a drag) on the workpiece while picking: toggle its CAD face. */
+function installPicking(): void {
+  const canvas = $<HTMLCanvasElement>('canvas');
+  let down: [number, number] | null = null;
+  canvas.addEventListener('pointerdown', (e) => (down = [e.clientX, e.clientY]));
+  canvas.addEventListener('pointerup', (e) => {
+    const start = down;
+    down = null;
+    if (!state.picking || !start || Math.hypot(e.clientX - start[0], e.clientY - start[1]) > 4) return;
+    const t = scene.pickTriangle(e.clientX, e.clientY);
+    const id = t === null ? undefined : state.cadFace?.[t];
+    const c = state.project?.cell;
+    if (id === undefined || id < 0 || !c) return;
+    const skip = new Set(c.skip_cad_faces);
+    const out = !skip.has(id);
+    if (out) skip.add(id);
+    else skip.delete(id);
+    void savePaint({ skip_cad_faces: [...skip] }, `CAD face ${id} ${out ? 'left out of spraying' : 'sprayed again'}`);
+  });
+}
+installPicking();
+
 function gizmoMode(): 'translate' | 'rotate' {
   return ($<HTMLSelectElement>('gizmo-mode')?.value as 'translate' | 'rotate') ?? 'translate';
 }
@@ -606,6 +659,25 @@ function buildCellEdit(): void {
     fs.append(save, ' ', drag);
     form.append(fs);
   }
+  // The CAD faces to spray.
+  const faces = el('fieldset');
+  faces.append(el('legend', {}, 'faces to spray'));
+  const list = (v: number[]) => (v.length ? v.join(', ') : 'none');
+  faces.append(el('div', { 'data-testid': 'paint-skip', class: 'small' },
+    `left out (CAD faces): ${list(c.skip_cad_faces)}${c.only_cad_faces ? ` · only: ${list(c.only_cad_faces)}` : ''}`));
+  const pick = el('button', { type: 'button', 'data-testid': 'paint-pick', title: 'click a face of the workpiece to leave its CAD face out of spraying, or back in' }, 'Pick faces') as HTMLButtonElement;
+  pick.classList.toggle('on', state.picking);
+  pick.disabled = !p.editable || !state.cadFace;
+  pick.addEventListener('click', () => {
+    state.picking = !state.picking;
+    pick.classList.toggle('on', state.picking);
+  });
+  const clear = el('button', { type: 'button', 'data-testid': 'paint-clear' }, 'Spray all') as HTMLButtonElement;
+  clear.disabled = !p.editable;
+  clear.addEventListener('click', () => savePaint({ skip_cad_faces: [], only_cad_faces: null }, 'every face is sprayed'));
+  faces.append(pick, ' ', clear);
+  if (!state.cadFace) faces.append(el('div', { class: 'small' }, 'the part has no CAD faces (a mesh file)'));
+  form.append(faces);
   // The workpiece file.
   const fs = el('fieldset');
   fs.append(el('legend', {}, 'workpiece file'));

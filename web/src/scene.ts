@@ -163,6 +163,7 @@ export class CellScene {
   /** What the gizmo moves, and what to do when a drag ends. */
   private dragged: { id: string; object: THREE.Object3D; onEnd: (delta: THREE.Matrix4) => void } | null = null;
   private pivot: THREE.Object3D | null = null;
+  private marked: Uint8Array | null = null;
   private normalsLines: THREE.LineSegments | null = null;
   private mode: DisplayMode = 'smooth';
   private baseColours: Float32Array | null = null;
@@ -283,6 +284,31 @@ export class CellScene {
     const p = this.pivot.getWorldPosition(new THREE.Vector3()).project(this.camera);
     const c = this.renderer.domElement;
     return [((p.x + 1) / 2) * c.clientWidth, ((1 - p.y) / 2) * c.clientHeight];
+  }
+
+  /** Where the middle of the workpiece's box is on the canvas (CSS pixels), for tests. */
+  workpieceOnCanvas(): [number, number] | null {
+    if (!this.workpiece) return null;
+    const p = new THREE.Box3().setFromObject(this.workpiece).getCenter(new THREE.Vector3()).project(this.camera);
+    const c = this.renderer.domElement;
+    return [((p.x + 1) / 2) * c.clientWidth, ((1 - p.y) / 2) * c.clientHeight];
+  }
+
+  /** The workpiece triangle under a point of the canvas (client pixels), or null. */
+  pickTriangle(clientX: number, clientY: number): number | null {
+    if (!this.workpiece) return null;
+    const c = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - c.left) / c.width) * 2 - 1, -((clientY - c.top) / c.height) * 2 + 1);
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(ndc, this.camera);
+    const hit = ray.intersectObject(this.workpiece, false)[0];
+    return hit?.faceIndex ?? null;
+  }
+
+  /** Triangles to mark (faces left out of spraying), drawn dark red over every colouring. */
+  setMarked(marked: Uint8Array | null): void {
+    this.marked = marked;
+    this.applyColours();
   }
 
   /** The id of the object the gizmo is attached to. */
@@ -480,6 +506,10 @@ export class CellScene {
         const p = this.facePatch[t];
         if (p >= 0) c.setHSL(((p * 0.618034) % 1 + 1) % 1, 0.65, 0.55);
         else c.setRGB(0.35, 0.35, 0.35);
+        have = true;
+      }
+      if (this.marked && this.marked[t]) {
+        c.setRGB(0.45, 0.08, 0.08);
         have = true;
       }
       if (have) for (let k = 0; k < 3; k++) c.toArray(col, 9 * t + 3 * k);

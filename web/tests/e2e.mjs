@@ -243,6 +243,19 @@ try {
     await page.screenshot({ path: path.join(artifacts, 'gizmo.png') });
   }
   await page.click('[data-testid="pose-drag-workpiece"]');
+  // Leave the CAD face under a click out of spraying, then spray everything again.
+  await page.click('[data-testid="paint-pick"]');
+  const mid = await page.evaluate(() => window.rosi.scene.workpieceOnCanvas());
+  await page.mouse.click(box.x + mid[0], box.y + mid[1]);
+  await page.waitForFunction(() => /CAD face \d+ left out of spraying/.test(document.getElementById('log').textContent), null, { timeout: 10000 }).catch(() => {});
+  const skipped = await page.textContent('[data-testid="paint-skip"]');
+  check(/left out \(CAD faces\): \d+/.test(skipped), `a clicked CAD face is left out of spraying: "${skipped}"`);
+  await settle(page);
+  await page.screenshot({ path: path.join(artifacts, 'paint-selection.png') });
+  await page.click('[data-testid="paint-pick"]');
+  await page.click('[data-testid="paint-clear"]');
+  await page.waitForFunction(() => document.getElementById('log').textContent.includes('every face is sprayed'));
+  check((await page.textContent('[data-testid="paint-skip"]')).includes('none'), 'spray all clears the selection');
   const facets = [[[0, 0, 0], [0, 40, 0], [40, 0, 0]], [[0, 0, 0], [40, 0, 0], [0, 0, 40]], [[0, 0, 0], [0, 0, 40], [0, 40, 0]], [[40, 0, 0], [0, 40, 0], [0, 0, 40]]];
   const stl = `solid t\n${facets.map((f) => `facet normal 0 0 0\nouter loop\n${f.map((v) => `vertex ${v.join(' ')}\n`).join('')}endloop\nendfacet\n`).join('')}endsolid t\n`;
   await page.setInputFiles('[data-testid="upload-file"]', { name: 'tetra.stl', mimeType: 'model/stl', buffer: Buffer.from(stl) });

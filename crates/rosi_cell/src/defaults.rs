@@ -132,6 +132,8 @@ impl Default for Project {
                     triangles: 20_000,
                 },
                 placement: Placement::Auto,
+                only_cad_faces: None,
+                skip_cad_faces: Vec::new(),
             },
             tasks: vec![
                 TaskSettings {

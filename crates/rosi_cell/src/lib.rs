@@ -190,6 +190,13 @@ pub struct Workpiece {
     pub source: WorkpieceSource,
     /// Placement on the holder.
     pub placement: Placement,
+    /// Spray only these CAD faces (ids of the CAD import, as in `faces.json`); `None`: all
+    /// faces. Needs a STEP or IGES part.
+    #[serde(default)]
+    pub only_cad_faces: Option<Vec<u32>>,
+    /// Never spray these CAD faces (e.g. a fixture surface or a masked area).
+    #[serde(default)]
+    pub skip_cad_faces: Vec<u32>,
 }
 
 /// Process parameters of one task (SI units).

@@ -7,7 +7,7 @@ use rosi_core::path::Trajectory;
 use serde::{Deserialize, Serialize};
 
 use crate::metrics::{
-    coating_metrics, drying_metrics, paintable_faces, CoatingMetrics, DryingMetrics,
+    coating_metrics, drying_metrics, paintable_selected, CoatingMetrics, DryingMetrics,
     MetricsOptions, Region,
 };
 use crate::model::{Dryer, SprayGun};
@@ -96,7 +96,7 @@ pub fn simulate_cell(
         .fold(f64::INFINITY, f64::min);
     let scale = if scale.is_finite() { scale } else { 0.025 };
     let scene = Scene::new(world, scale, &opts.simulation);
-    let paintable = paintable_faces(world, opts.metrics.down_cutoff);
+    let paintable = paintable_selected(world, &project.workpiece, opts.metrics.down_cutoff);
     let mut out = Vec::new();
     let mut film_sum = vec![0.0; world.face_count()];
     let mut film_threshold = f64::INFINITY;

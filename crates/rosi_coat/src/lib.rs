@@ -34,8 +34,8 @@ pub use cell::{
 pub use footprint::{beta_fn, erf, Footprint, FootprintEval};
 pub use histogram::{histogram_svg, HistogramOptions};
 pub use metrics::{
-    coating_metrics, drying_metrics, paintable_faces, regions, CoatingMetrics, DryingMetrics,
-    FieldStats, MetricsOptions, Region,
+    coating_metrics, drying_metrics, paintable_faces, paintable_selected, regions, CoatingMetrics,
+    DryingMetrics, FieldStats, MetricsOptions, Region,
 };
 pub use model::{
     source_for_task, Dryer, GunState, SourceEval, SourceModel, SprayGun, DEFAULT_MAX_RANGE,

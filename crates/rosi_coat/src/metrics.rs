@@ -43,6 +43,28 @@ pub fn paintable_faces(mesh: &TriMesh, down_cutoff: f64) -> Vec<bool> {
         .collect()
 }
 
+/// [`paintable_faces`] without the CAD faces the workpiece's selection leaves out
+/// ([`rosi_cell::Workpiece::only_cad_faces`], [`rosi_cell::Workpiece::skip_cad_faces`]; applied
+/// when the mesh carries CAD face ids).
+#[must_use]
+pub fn paintable_selected(
+    mesh: &TriMesh,
+    workpiece: &rosi_cell::Workpiece,
+    down_cutoff: f64,
+) -> Vec<bool> {
+    let mut p = paintable_faces(mesh, down_cutoff);
+    if let Some(ids) = mesh.cad_faces() {
+        let only = workpiece.only_cad_faces.as_deref();
+        for (p, id) in p.iter_mut().zip(ids) {
+            let outside = only.is_some_and(|o| !o.contains(&id.0));
+            if outside || workpiece.skip_cad_faces.contains(&id.0) {
+                *p = false;
+            }
+        }
+    }
+    p
+}
+
 /// Area-weighted statistics of a field over the paintable surface.
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct FieldStats {

@@ -100,10 +100,23 @@ struct FileWorkpiece {
     placement: String,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pose: Option<FilePose>,
+    /// Spray only these CAD faces.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    only_cad_faces: Option<Vec<u32>>,
+    /// Never spray these CAD faces.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    skip_cad_faces: Vec<u32>,
 }
 
 fn auto() -> String {
     "auto".into()
+}
+
+/// Face ids in increasing order, each once.
+fn sorted(mut ids: Vec<u32>) -> Vec<u32> {
+    ids.sort_unstable();
+    ids.dedup();
+    ids
 }
 
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
@@ -268,6 +281,8 @@ impl FileProject {
             ));
         }
         let w = self.workpiece;
+        let (only_cad_faces, skip_cad_faces) =
+            (w.only_cad_faces.map(sorted), sorted(w.skip_cad_faces));
         let source = match (w.shape, w.file) {
             (Some(shape), None) => {
                 if w.units.is_some() {
@@ -407,7 +422,12 @@ impl FileProject {
             name: self.name,
             robots,
             holder,
-            workpiece: Workpiece { source, placement },
+            workpiece: Workpiece {
+                source,
+                placement,
+                only_cad_faces,
+                skip_cad_faces,
+            },
             tasks,
             prepare: PrepareSettings {
                 repair: self.prepare.repair,
@@ -442,6 +462,8 @@ impl FileProject {
                 units,
                 placement,
                 pose,
+                only_cad_faces: p.workpiece.only_cad_faces.clone().map(sorted),
+                skip_cad_faces: sorted(p.workpiece.skip_cad_faces.clone()),
             },
             holder: FileHolder {
                 name: p.holder.name.clone(),

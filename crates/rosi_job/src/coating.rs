@@ -474,8 +474,18 @@ pub fn simulate_folder(out: &Path) -> Result<FolderCoating, JobError> {
     let project =
         rosi_io::project::load(&out.join("project.toml")).map_err(|e| input(e.to_string()))?;
     let stl = out.join("workpiece.stl");
-    let world = rosi_io::mesh::read_mesh_path(&stl, &rosi_io::mesh::ReadOptions::default())
+    let mut world = rosi_io::mesh::read_mesh_path(&stl, &rosi_io::mesh::ReadOptions::default())
         .map_err(|e| input(format!("{}: {e}", stl.display())))?;
+    // The per-face data of the plan, when it fits the mesh: its CAD faces let the workpiece's
+    // face selection apply again (workpiece.stl has none).
+    let fj = out.join("faces.json");
+    let mut faces = std::fs::read_to_string(&fj)
+        .ok()
+        .and_then(|t| serde_json::from_str::<crate::faces::FacesFile>(&t).ok())
+        .filter(|f| f.triangles == world.face_count());
+    if let Some(ids) = faces.as_ref().and_then(|f| f.cad_face.clone()) {
+        let _ = world.set_cad_faces(Some(ids.into_iter().map(rosi_core::CadFaceId).collect()));
+    }
     let mut trajectories = Vec::new();
     for t in project.tasks.iter().filter(|t| t.enabled) {
         let p = out.join(&t.task).join("motion.json");
@@ -533,12 +543,7 @@ pub fn simulate_folder(out: &Path) -> Result<FolderCoating, JobError> {
     files.push(rh);
     // The per-face data keeps its patches and CAD faces (workpiece.stl has neither) and gets
     // the new film and dose.
-    let fj = out.join("faces.json");
-    if let Some(mut faces) = std::fs::read_to_string(&fj)
-        .ok()
-        .and_then(|t| serde_json::from_str::<crate::faces::FacesFile>(&t).ok())
-        .filter(|f| f.triangles == world.face_count())
-    {
+    if let Some(faces) = &mut faces {
         faces.set_coating(Some(&coating));
         let json = faces.to_json();
         rosi_io::mesh::write_atomic(&fj, |w| w.write_all(json.as_bytes())).map_err(|source| {

@@ -16,9 +16,7 @@
 //! (`SprayGun::nominal_film` at its speed and spacing).
 
 use rosi_cell::{Process, Project};
-use rosi_coat::{
-    paintable_faces, simulate, FieldStats, MetricsOptions, Scene, SimulationOptions, SprayGun,
-};
+use rosi_coat::{simulate, FieldStats, MetricsOptions, Scene, SimulationOptions, SprayGun};
 use rosi_core::mesh::TriMesh;
 use rosi_core::path::{TaskPath, Trajectory};
 use rosi_motion::RobotPlan;
@@ -176,7 +174,11 @@ pub(crate) fn level_round(
         let gun = SprayGun::for_task(task);
         let sim = SimulationOptions::default();
         let scene = Scene::new(world, gun.footprint.scale(), &sim);
-        let paintable = paintable_faces(world, MetricsOptions::default().down_cutoff);
+        let paintable = rosi_coat::paintable_selected(
+            world,
+            &project.workpiece,
+            MetricsOptions::default().down_cutoff,
+        );
         let usable: Vec<bool> = scene
             .samples
             .faces

@@ -740,7 +740,8 @@ pub fn table_frame(project: &Project) -> (rosi_core::math::Vector3, f64) {
 }
 
 /// Segmentation options for `project` on the world-frame mesh: up is the table normal, faces
-/// resting on the table top are not painted, the angle tolerance is the first enabled task's.
+/// resting on the table top are not painted, the angle tolerance is the first enabled task's,
+/// and the workpiece's CAD face selection applies.
 #[must_use]
 pub fn segment_options(project: &Project) -> rosi_segment::SegmentOptions {
     let (up, table) = table_frame(project);
@@ -752,6 +753,13 @@ pub fn segment_options(project: &Project) -> rosi_segment::SegmentOptions {
     if let Some(t) = project.tasks.iter().find(|t| t.enabled) {
         o.angle_tolerance = t.angle_tolerance;
     }
+    let ids = |v: &[u32]| {
+        v.iter()
+            .map(|&i| rosi_core::CadFaceId(i))
+            .collect::<Vec<_>>()
+    };
+    o.cad_faces = project.workpiece.only_cad_faces.as_deref().map(ids);
+    o.skip_cad_faces = ids(&project.workpiece.skip_cad_faces);
     o
 }
 

@@ -50,6 +50,9 @@ pub struct SegmentOptions {
     /// Restrict painting to these CAD faces (ignored, with a warning, when the mesh carries no
     /// CAD face ids). Default `None`: every face.
     pub cad_faces: Option<Vec<CadFaceId>>,
+    /// Never paint these CAD faces (ignored, with a warning, when the mesh carries no CAD face
+    /// ids). Default none.
+    pub skip_cad_faces: Vec<CadFaceId>,
     /// Rounds of hole cutting before giving up on a patch (with a warning). Default 8.
     pub max_split_rounds: usize,
 }
@@ -67,6 +70,7 @@ impl Default for SegmentOptions {
             monotone_tolerance: 0.010,
             up: Vector3::z(),
             cad_faces: None,
+            skip_cad_faces: Vec::new(),
             max_split_rounds: 8,
         }
     }
@@ -203,13 +207,19 @@ pub fn segment(mesh: &TriMesh, opts: &SegmentOptions, warnings: &mut Warnings) -
             *p = false;
         }
     }
-    if let Some(sel) = &opts.cad_faces {
+    if opts.cad_faces.is_some() || !opts.skip_cad_faces.is_empty() {
         match mesh.cad_faces() {
             Some(ids) => {
-                let mut sel = sel.clone();
-                sel.sort_unstable();
+                let sorted = |v: &[CadFaceId]| {
+                    let mut v = v.to_vec();
+                    v.sort_unstable();
+                    v
+                };
+                let only = opts.cad_faces.as_deref().map(sorted);
+                let skip = sorted(&opts.skip_cad_faces);
                 for (p, id) in paintable.iter_mut().zip(ids) {
-                    if sel.binary_search(id).is_err() {
+                    let outside = only.as_ref().is_some_and(|o| o.binary_search(id).is_err());
+                    if outside || skip.binary_search(id).is_ok() {
                         *p = false;
                     }
                 }

@@ -78,6 +78,10 @@ pub struct CellEditView {
     pub robots: Vec<(String, PoseEdit)>,
     /// Where the geometry comes from: `builtin NAME (N triangles)` or the file's name.
     pub workpiece_source: String,
+    /// Spray only these CAD faces (`None`: all).
+    pub only_cad_faces: Option<Vec<u32>>,
+    /// Never spray these CAD faces.
+    pub skip_cad_faces: Vec<u32>,
 }
 
 /// The cell part of the project view.
@@ -105,7 +109,59 @@ pub(crate) fn cell_edit_view(p: &Project) -> CellEditView {
                 )
             ),
         },
+        only_cad_faces: p.workpiece.only_cad_faces.clone(),
+        skip_cad_faces: p.workpiece.skip_cad_faces.clone(),
     }
+}
+
+/// A change of the CAD faces to spray; absent fields stay as they are.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaintChange {
+    /// Spray only these CAD faces; `null`: all faces.
+    #[serde(default, deserialize_with = "present")]
+    pub only_cad_faces: Option<Option<Vec<u32>>>,
+    /// Never spray these CAD faces.
+    #[serde(default)]
+    pub skip_cad_faces: Option<Vec<u32>>,
+}
+
+/// A field that is present (`Some`), possibly `null` (`Some(None)`); absent fields stay `None`
+/// through `#[serde(default)]`.
+fn present<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Option<Vec<u32>>>, D::Error> {
+    Option::<Vec<u32>>::deserialize(d).map(Some)
+}
+
+/// `PUT /api/project/paint` with a JSON [`PaintChange`]: the CAD faces to spray (they take
+/// effect when the folder is planned again).
+pub(crate) async fn put_paint(
+    State(s): State<AppState>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    if let Some(r) = refuse_change(&s) {
+        return r;
+    }
+    let change: PaintChange = match json_body(&headers, body, "paint selection").await {
+        Ok(c) => c,
+        Err(r) => return r,
+    };
+    let mut project = match load_project(&s.root).await {
+        Ok(p) => p,
+        Err(r) => return r,
+    };
+    let sorted = |mut v: Vec<u32>| {
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    if let Some(only) = change.only_cad_faces {
+        project.workpiece.only_cad_faces = only.map(sorted);
+    }
+    if let Some(skip) = change.skip_cad_faces {
+        project.workpiece.skip_cad_faces = sorted(skip);
+    }
+    save_project(&s, project, "paint selection").await
 }
 
 /// A pose change: a pose, or (for the workpiece only) `{"auto": true}`.

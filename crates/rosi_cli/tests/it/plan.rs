@@ -309,3 +309,45 @@ fn check_rejects_a_deep_narrow_cavity_and_plan_needs_allow_partial() {
     .expect_code(0);
     assert!(t.join("o2/T_ROB1/motion.json").exists());
 }
+
+#[test]
+fn skipped_cad_faces_are_left_unpainted_and_listed_per_face() {
+    // The cube's top is CAD face 5: skipped in the project, it gets no patch; faces.json
+    // tells it per triangle of workpiece.stl.
+    let t = TestDir::new();
+    t.run(&["new", "p.toml"]).expect_code(0);
+    let text = std::fs::read_to_string(t.join("p.toml")).unwrap();
+    let text = text
+        .replace("shape = \"demonstrator\"", "shape = \"cube\"")
+        .replace(
+            "triangles = 20000",
+            "triangles = 1200\nskip_cad_faces = [5]",
+        )
+        .replace("enabled = true", "enabled = false");
+    std::fs::write(t.join("p.toml"), text).unwrap();
+    t.run(&[
+        "plan",
+        "--project",
+        "p.toml",
+        "--out",
+        "o",
+        "--reproducible",
+    ])
+    .expect_code(0);
+    let rep = t.json("o/report.json");
+    assert_eq!(rep["segmentation"]["patches"], 4, "{}", rep["segmentation"]);
+    let faces = t.json("o/faces.json");
+    let n = faces["triangles"].as_u64().unwrap() as usize;
+    let cad = faces["cad_face"].as_array().unwrap();
+    let patch = faces["patch"].as_array().unwrap();
+    assert_eq!((cad.len(), patch.len()), (n, n));
+    let top: Vec<usize> = (0..n).filter(|&f| cad[f] == 5).collect();
+    assert!(!top.is_empty());
+    assert!(
+        top.iter().all(|&f| patch[f].is_null()),
+        "the skipped top is painted"
+    );
+    assert!((0..n).any(|f| !patch[f].is_null()), "the sides are painted");
+    let planned = std::fs::read_to_string(t.join("o/project.toml")).unwrap();
+    assert!(planned.contains("skip_cad_faces = [5]"), "{planned}");
+}

@@ -23,6 +23,24 @@ fn default_project_round_trips_exactly() {
 }
 
 #[test]
+fn cad_face_selections_round_trip_sorted_and_once() {
+    let mut p = Project::default();
+    p.workpiece.only_cad_faces = Some(vec![7, 3, 3]);
+    p.workpiece.skip_cad_faces = vec![12, 2];
+    let text = to_toml_string(&p);
+    assert!(text.contains("only_cad_faces = [3, 7]"), "{text}");
+    assert!(text.contains("skip_cad_faces = [2, 12]"), "{text}");
+    let back = from_toml_str(&text, None).unwrap();
+    assert_eq!(back.workpiece.only_cad_faces, Some(vec![3, 7]));
+    assert_eq!(back.workpiece.skip_cad_faces, vec![2, 12]);
+    // Absent means every face.
+    let plain = from_toml_str(&to_toml_string(&Project::default()), None).unwrap();
+    assert_eq!(plain.workpiece.only_cad_faces, None);
+    assert!(plain.workpiece.skip_cad_faces.is_empty());
+    assert!(!to_toml_string(&Project::default()).contains("cad_faces"));
+}
+
+#[test]
 fn default_file_uses_millimetres_and_degrees() {
     let text = to_toml_string(&Project::default());
     assert!(text.contains("version = 1"), "{text}");

@@ -46,6 +46,31 @@ fn cad_face_selection_restricts_the_patches() {
 }
 
 #[test]
+fn skipped_cad_faces_are_not_painted() {
+    // The cube's top (CAD face 5) skipped: four sides left, none facing up; with the top
+    // also the only face allowed, nothing is painted.
+    let mesh = shape(ShapeKind::Cube, 1_200);
+    let skip = SegmentOptions {
+        skip_cad_faces: vec![CadFaceId(5)],
+        ..SegmentOptions::default()
+    };
+    let (seg, _) = run(&mesh, &skip);
+    assert_eq!(seg.patches.len(), 4);
+    assert!(seg.patches.iter().all(|p| p.mean_normal.z.abs() < 1e-9));
+    let cad = mesh.cad_faces().unwrap();
+    for (f, p) in seg.patch_of_face.iter().enumerate() {
+        if cad[f] == CadFaceId(5) {
+            assert!(p.is_none(), "face {f} of the skipped CAD face is painted");
+        }
+    }
+    let both = SegmentOptions {
+        cad_faces: Some(vec![CadFaceId(5)]),
+        ..skip
+    };
+    assert!(run(&mesh, &both).0.patches.is_empty());
+}
+
+#[test]
 fn plate_top_is_cut_at_its_holes() {
     let mesh = shape(ShapeKind::PlateHoles, 8_000);
     let (seg, _) = run(&mesh, &SegmentOptions::default());

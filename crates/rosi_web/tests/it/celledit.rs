@@ -262,3 +262,61 @@ async fn uploads_that_are_too_large_misnamed_or_malformed_are_refused() {
     assert_eq!(a.status, StatusCode::FORBIDDEN);
     assert!(a.error().contains("read-only"), "{}", a.error());
 }
+
+#[tokio::test]
+async fn the_cad_faces_to_spray_are_saved() {
+    let f = Folder::planned();
+    let r = f.router();
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/paint",
+        &[("host", HOST), JSON],
+        Body::from(r#"{"skip_cad_faces": [9, 2, 9]}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    assert_eq!(
+        a.json()["cell"]["skip_cad_faces"],
+        serde_json::json!([2, 9])
+    );
+    assert!(a.json()["cell"]["only_cad_faces"].is_null());
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/paint",
+        &[("host", HOST), JSON],
+        Body::from(r#"{"only_cad_faces": [4]}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let saved = rosi_io::project::load(&f.path().join("project.toml")).unwrap();
+    assert_eq!(saved.workpiece.only_cad_faces, Some(vec![4]));
+    assert_eq!(
+        saved.workpiece.skip_cad_faces,
+        vec![2, 9],
+        "an absent field stays"
+    );
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/paint",
+        &[("host", HOST), JSON],
+        Body::from(r#"{"only_cad_faces": null, "skip_cad_faces": []}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let saved = rosi_io::project::load(&f.path().join("project.toml")).unwrap();
+    assert_eq!(saved.workpiece.only_cad_faces, None);
+    assert!(saved.workpiece.skip_cad_faces.is_empty());
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/paint",
+        &[("host", HOST), JSON],
+        Body::from(r#"{"skip_cad_faces": [-1]}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::BAD_REQUEST);
+    assert!(a.error().contains("paint selection"), "{}", a.error());
+}
