@@ -96,6 +96,11 @@ export interface CellEditView {
   workpiece: PoseEdit | null;
   robots: [string, PoseEdit][];
   workpiece_source: string;
+  /** Every robot's model and tool. */
+  equipment: { task: string; model: string; tool: string }[];
+  /** The models and tools a robot may have. */
+  models: string[];
+  tools: string[];
   /** Spray only these CAD faces (null: all). */
   only_cad_faces: number[] | null;
   /** Never spray these CAD faces. */

@@ -645,6 +645,36 @@ function buildCellEdit(): void {
       lab.append(auto, ' placed automatically (centred on the table)');
       fs.append(lab);
     }
+    const eq = c.equipment.find((e) => e.task === id);
+    if (eq) {
+      // A robot: its model and tool.
+      const pickOne = (what: 'model' | 'tool', options: string[]) => {
+        const lab = el('label', {}, `${what} `);
+        const sel = el('select', { 'data-testid': `robot-${id}-${what}` }) as HTMLSelectElement;
+        for (const o of options) sel.append(el('option', { value: o }, o));
+        sel.value = eq[what];
+        sel.disabled = !p.editable;
+        sel.addEventListener('change', async () => {
+          try {
+            state.project = await sendJson('PUT', `/api/project/robot/${id}`, { [what]: sel.value });
+            logLine(`${id}: ${what} ${sel.value} saved to project.toml (plan again to apply it)`);
+            const cell = await getJson<CellView>('/api/cell');
+            if (cell) {
+              state.cell = cell;
+              scene.setCell(cell);
+              buildJog();
+            }
+            buildCellEdit();
+          } catch (e) {
+            logLine(`${id}: ${(e as Error).message}`);
+            sel.value = eq[what];
+          }
+        });
+        lab.append(sel);
+        return lab;
+      };
+      fs.append(pickOne('model', c.models), pickOne('tool', c.tools));
+    }
     const save = el('button', { type: 'button', 'data-testid': `pose-save-${id}` }, 'Apply') as HTMLButtonElement;
     save.disabled = !p.editable;
     save.addEventListener('click', async () => {

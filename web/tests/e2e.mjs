@@ -256,6 +256,17 @@ try {
   await page.click('[data-testid="paint-clear"]');
   await page.waitForFunction(() => document.getElementById('log').textContent.includes('every face is sprayed'));
   check((await page.textContent('[data-testid="paint-skip"]')).includes('none'), 'spray all clears the selection');
+  // Choose another robot model: the cell is redrawn with it.
+  const beforeModel = await canvasStats(page);
+  await page.selectOption('[data-testid="robot-T_ROB2-model"]', 'IRB6620');
+  await page.waitForFunction(() => document.getElementById('log').textContent.includes('T_ROB2: model IRB6620 saved'));
+  await settle(page);
+  const afterModel = await canvasStats(page);
+  const model = await page.evaluate(() => window.rosi.state.cell.robots.find((r) => r.task === 'T_ROB2').model);
+  check(model === 'IRB6620' && afterModel.hash !== beforeModel.hash, `T_ROB2 is now drawn as ${model}`);
+  await page.screenshot({ path: path.join(artifacts, 'robot-model.png') });
+  await page.selectOption('[data-testid="robot-T_ROB2-model"]', 'IRB2400_16');
+  await page.waitForFunction(() => document.getElementById('log').textContent.includes('T_ROB2: model IRB2400_16 saved'));
   const facets = [[[0, 0, 0], [0, 40, 0], [40, 0, 0]], [[0, 0, 0], [40, 0, 0], [0, 0, 40]], [[0, 0, 0], [0, 0, 40], [0, 40, 0]], [[40, 0, 0], [0, 40, 0], [0, 0, 40]]];
   const stl = `solid t\n${facets.map((f) => `facet normal 0 0 0\nouter loop\n${f.map((v) => `vertex ${v.join(' ')}\n`).join('')}endloop\nendfacet\n`).join('')}endsolid t\n`;
   await page.setInputFiles('[data-testid="upload-file"]', { name: 'tetra.stl', mimeType: 'model/stl', buffer: Buffer.from(stl) });

@@ -14,6 +14,7 @@ use rosi_core::math::{Pose, Translation3, UnitQuaternion};
 use rosi_core::units::LengthUnit;
 use rosi_io::mesh::{MeshFormat, ReadOptions};
 use rosi_job::report::round;
+use rosi_robot::RobotModelId;
 use serde::{Deserialize, Serialize};
 
 use crate::api::{error_response, load_project};
@@ -78,10 +79,38 @@ pub struct CellEditView {
     pub robots: Vec<(String, PoseEdit)>,
     /// Where the geometry comes from: `builtin NAME (N triangles)` or the file's name.
     pub workpiece_source: String,
+    /// Every robot's model and tool, by task.
+    pub equipment: Vec<Equipment>,
+    /// The robot models a robot may be (`IRB2400_16`, ...).
+    pub models: Vec<String>,
+    /// The tools a robot may carry (the built-in spray gun and hot-air gun).
+    pub tools: Vec<String>,
     /// Spray only these CAD faces (`None`: all).
     pub only_cad_faces: Option<Vec<u32>>,
     /// Never spray these CAD faces.
     pub skip_cad_faces: Vec<u32>,
+}
+
+/// A robot's model and tool.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Equipment {
+    /// The robot's task.
+    #[serde(default)]
+    pub task: String,
+    /// Its model.
+    pub model: Option<String>,
+    /// The name of its tool.
+    pub tool: Option<String>,
+}
+
+/// The tools the page offers: those of the default cell (spray gun, hot-air gun).
+fn tool_choices() -> Vec<rosi_cell::Tool> {
+    Project::default()
+        .robots
+        .into_iter()
+        .map(|r| r.tool)
+        .collect()
 }
 
 /// The cell part of the project view.
@@ -109,9 +138,71 @@ pub(crate) fn cell_edit_view(p: &Project) -> CellEditView {
                 )
             ),
         },
+        equipment: p
+            .robots
+            .iter()
+            .map(|r| Equipment {
+                task: r.task.clone(),
+                model: Some(r.model.as_str().to_owned()),
+                tool: Some(r.tool.name.clone()),
+            })
+            .collect(),
+        models: RobotModelId::ALL
+            .iter()
+            .map(|m| m.as_str().to_owned())
+            .collect(),
+        tools: tool_choices().into_iter().map(|t| t.name).collect(),
         only_cad_faces: p.workpiece.only_cad_faces.clone(),
         skip_cad_faces: p.workpiece.skip_cad_faces.clone(),
     }
+}
+
+/// `PUT /api/project/robot/{task}` with `{"model": "IRB6620", "tool": "tSprayGun"}` (either may
+/// be left out): the robot's model and its tool (one of [`CellEditView::tools`]).
+pub(crate) async fn put_robot(
+    State(s): State<AppState>,
+    UrlPath(task): UrlPath<String>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    if let Some(r) = refuse_change(&s) {
+        return r;
+    }
+    let what = format!("robot {task}");
+    let change: Equipment = match json_body(&headers, body, &what).await {
+        Ok(c) => c,
+        Err(r) => return r,
+    };
+    let mut project = match load_project(&s.root).await {
+        Ok(p) => p,
+        Err(r) => return r,
+    };
+    let Some(robot) = project.robots.iter_mut().find(|r| r.task == task) else {
+        return error_response(
+            StatusCode::NOT_FOUND,
+            format!("the project has no robot for task '{task}'"),
+        );
+    };
+    if let Some(m) = &change.model {
+        match m.parse::<RobotModelId>() {
+            Ok(id) => robot.model = id,
+            Err(e) => return error_response(StatusCode::BAD_REQUEST, format!("{what}: {e}")),
+        }
+    }
+    if let Some(name) = &change.tool {
+        let tools = tool_choices();
+        match tools.into_iter().find(|t| &t.name == name) {
+            Some(t) => robot.tool = t,
+            None => {
+                let names: Vec<String> = tool_choices().into_iter().map(|t| t.name).collect();
+                return error_response(
+                    StatusCode::BAD_REQUEST,
+                    format!("{what}: no tool '{name}' (one of {})", names.join(", ")),
+                );
+            }
+        }
+    }
+    save_project(&s, project, &what).await
 }
 
 /// A change of the CAD faces to spray; absent fields stay as they are.

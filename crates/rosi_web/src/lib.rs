@@ -23,7 +23,7 @@ pub use cell::{
     cell_view, pose_view, CellView, LinkPoseView, PoseView, RobotView, ShapeView, SolidView,
     TableView, ToolView,
 };
-pub use celledit::{CellEditView, PaintChange, PoseEdit, UPLOAD_DIR};
+pub use celledit::{CellEditView, Equipment, PaintChange, PoseEdit, UPLOAD_DIR};
 pub use folder::{check_output_folder, safe_relative_path};
 pub use frontend::{Frontend, FALLBACK_HTML, FRONTEND_EMBEDDED};
 pub use job::{JobEvent, JobState};
@@ -205,6 +205,7 @@ pub fn router(opts: &ServeOptions) -> Result<Router, WebError> {
         .route("/api/project/task/{task}", put(settings::put_task))
         .route("/api/project/pose/{object}", put(celledit::put_pose))
         .route("/api/project/paint", put(celledit::put_paint))
+        .route("/api/project/robot/{task}", put(celledit::put_robot))
         .route(
             "/api/project/workpiece",
             put(celledit::put_workpiece)

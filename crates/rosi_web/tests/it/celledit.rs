@@ -320,3 +320,55 @@ async fn the_cad_faces_to_spray_are_saved() {
     assert_eq!(a.status, StatusCode::BAD_REQUEST);
     assert!(a.error().contains("paint selection"), "{}", a.error());
 }
+
+#[tokio::test]
+async fn a_robot_model_and_tool_are_chosen_from_the_offered_ones() {
+    let f = Folder::planned();
+    let r = f.router();
+    let p = get(&r, "/api/project").await.json();
+    let models = p["cell"]["models"].as_array().unwrap().clone();
+    assert!(models.contains(&serde_json::json!("IRB6620")), "{models:?}");
+    let tools = p["cell"]["tools"].as_array().unwrap().clone();
+    assert_eq!(
+        tools,
+        vec![
+            serde_json::json!("tSprayGun"),
+            serde_json::json!("tHotAirGun")
+        ]
+    );
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/robot/T_ROB2",
+        &[("host", HOST), JSON],
+        Body::from(r#"{"model": "IRB6620", "tool": "tSprayGun"}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let e = &a.json()["cell"]["equipment"][1];
+    assert_eq!(
+        (e["model"].as_str(), e["tool"].as_str()),
+        (Some("IRB6620"), Some("tSprayGun"))
+    );
+    let saved = rosi_io::project::load(&f.path().join("project.toml")).unwrap();
+    assert_eq!(saved.robots[1].model, rosi_robot::RobotModelId::IRB6620);
+    assert_eq!(
+        saved.robots[1].tool,
+        rosi_cell::Project::default().robots[0].tool
+    );
+    for (body, needle) in [
+        (r#"{"model": "KR16"}"#, "KR16"),
+        (r#"{"tool": "tLaser"}"#, "no tool 'tLaser'"),
+    ] {
+        let a = send(
+            &r,
+            Method::PUT,
+            "/api/project/robot/T_ROB1",
+            &[("host", HOST), JSON],
+            Body::from(body),
+        )
+        .await;
+        assert_eq!(a.status, StatusCode::BAD_REQUEST, "{body}");
+        assert!(a.error().contains(needle), "{body}: {}", a.error());
+    }
+}
