@@ -18,7 +18,7 @@ use rosi_robot::RobotModelId;
 use serde::{Deserialize, Serialize};
 
 use crate::api::{error_response, load_project};
-use crate::settings::{json_body, refuse_change, save_project};
+use crate::settings::{begin_change, refuse_change, save_project};
 use crate::AppState;
 
 /// The folder (inside the served one) that uploaded workpiece files go to.
@@ -165,16 +165,10 @@ pub(crate) async fn put_robot(
     headers: HeaderMap,
     body: Body,
 ) -> Response {
-    if let Some(r) = refuse_change(&s) {
-        return r;
-    }
     let what = format!("robot {task}");
-    let change: Equipment = match json_body(&headers, body, &what).await {
-        Ok(c) => c,
-        Err(r) => return r,
-    };
-    let mut project = match load_project(&s.root).await {
-        Ok(p) => p,
+    let (change, mut project): (Equipment, _) = match begin_change(&s, &headers, body, &what).await
+    {
+        Ok(v) => v,
         Err(r) => return r,
     };
     let Some(robot) = project.robots.iter_mut().find(|r| r.task == task) else {
@@ -230,17 +224,11 @@ pub(crate) async fn put_paint(
     headers: HeaderMap,
     body: Body,
 ) -> Response {
-    if let Some(r) = refuse_change(&s) {
-        return r;
-    }
-    let change: PaintChange = match json_body(&headers, body, "paint selection").await {
-        Ok(c) => c,
-        Err(r) => return r,
-    };
-    let mut project = match load_project(&s.root).await {
-        Ok(p) => p,
-        Err(r) => return r,
-    };
+    let (change, mut project): (PaintChange, _) =
+        match begin_change(&s, &headers, body, "paint selection").await {
+            Ok(v) => v,
+            Err(r) => return r,
+        };
     let sorted = |mut v: Vec<u32>| {
         v.sort_unstable();
         v.dedup();
@@ -288,16 +276,10 @@ pub(crate) async fn put_pose(
     headers: HeaderMap,
     body: Body,
 ) -> Response {
-    if let Some(r) = refuse_change(&s) {
-        return r;
-    }
     let what = format!("pose of {object}");
-    let change: PoseChange = match json_body(&headers, body, &what).await {
-        Ok(c) => c,
-        Err(r) => return r,
-    };
-    let mut project = match load_project(&s.root).await {
-        Ok(p) => p,
+    let (change, mut project): (PoseChange, _) = match begin_change(&s, &headers, body, &what).await
+    {
+        Ok(v) => v,
         Err(r) => return r,
     };
     let pose = match &change {

@@ -222,6 +222,21 @@ pub(crate) async fn json_body<T: DeserializeOwned>(
         .map_err(|e| error_response(StatusCode::BAD_REQUEST, format!("{what}: {e}")))
 }
 
+/// The start of every JSON change of the project: refused when it cannot be changed now
+/// ([`refuse_change`]), the body parsed ([`json_body`]), the project loaded.
+pub(crate) async fn begin_change<T: DeserializeOwned>(
+    s: &AppState,
+    headers: &HeaderMap,
+    body: Body,
+    what: &str,
+) -> Result<(T, Project), Response> {
+    if let Some(r) = refuse_change(s) {
+        return Err(r);
+    }
+    let change = json_body(headers, body, what).await?;
+    Ok((change, load_project(&s.root).await?))
+}
+
 /// Validate `project` and save it atomically as the folder's `project.toml`; the answer is the
 /// new [`ProjectView`]. `what` names the change in errors.
 pub(crate) async fn save_project(s: &AppState, project: Project, what: &str) -> Response {
@@ -258,18 +273,11 @@ pub(crate) async fn put_task(
     headers: HeaderMap,
     body: Body,
 ) -> Response {
-    if let Some(r) = refuse_change(&s) {
-        return r;
-    }
-    let change: TaskChange = match json_body(&headers, body, &format!("settings for {task}")).await
-    {
-        Ok(c) => c,
-        Err(r) => return r,
-    };
-    let mut project = match load_project(&s.root).await {
-        Ok(p) => p,
-        Err(r) => return r,
-    };
+    let (change, mut project): (TaskChange, _) =
+        match begin_change(&s, &headers, body, &format!("settings for {task}")).await {
+            Ok(v) => v,
+            Err(r) => return r,
+        };
     let Some(t) = project.tasks.iter_mut().find(|t| t.task == task) else {
         return error_response(
             StatusCode::NOT_FOUND,

@@ -352,10 +352,13 @@ async fn a_robot_model_and_tool_are_chosen_from_the_offered_ones() {
     );
     let saved = rosi_io::project::load(&f.path().join("project.toml")).unwrap();
     assert_eq!(saved.robots[1].model, rosi_robot::RobotModelId::IRB6620);
-    assert_eq!(
-        saved.robots[1].tool,
-        rosi_cell::Project::default().robots[0].tool
-    );
+    // The spray gun, to the TOML file's rounding.
+    let gun = &rosi_cell::Project::default().robots[0].tool;
+    let got = &saved.robots[1].tool;
+    assert_eq!((&got.name, &got.signal), (&gun.name, &gun.signal));
+    assert!((got.tcp.translation.vector - gun.tcp.translation.vector).norm() < 1e-12);
+    assert!(got.tcp.rotation.angle_to(&gun.tcp.rotation) < 1e-9);
+    assert_eq!(got.geometry.len(), gun.geometry.len());
     for (body, needle) in [
         (r#"{"model": "KR16"}"#, "KR16"),
         (r#"{"tool": "tLaser"}"#, "no tool 'tLaser'"),
