@@ -432,7 +432,13 @@ function buildSettings(): void {
     sel.value = t.transition;
     sel.disabled = !p.editable;
     tr.append('transition ', sel);
-    fs.append(arcs, tr);
+    const pr = el('label');
+    const proc = el('select', { name: `${t.task}.process`, 'data-testid': `set-${t.task}-process` }) as HTMLSelectElement;
+    for (const o of ['spray', 'dry']) proc.append(el('option', { value: o }, o));
+    proc.value = t.process;
+    proc.disabled = !p.editable;
+    pr.append('process ', proc);
+    fs.append(arcs, tr, pr);
     const save = el('button', { type: 'button', 'data-testid': `save-${t.task}` }, `Save ${t.task}`) as HTMLButtonElement;
     save.disabled = !p.editable;
     save.addEventListener('click', async () => {
@@ -443,6 +449,7 @@ function buildSettings(): void {
       }
       if (cb.checked !== t.use_arcs) change.use_arcs = cb.checked;
       if (sel.value !== t.transition) change.transition = sel.value;
+      if (proc.value !== t.process) change.process = proc.value;
       try {
         state.project = await sendJson<ProjectView>('PUT', `/api/project/task/${t.task}`, change);
         logLine(`${t.task}: settings saved to project.toml (plan again to apply them)`);
@@ -655,9 +662,9 @@ function buildCellEdit(): void {
         sel.value = eq[what];
         sel.disabled = !p.editable;
         sel.addEventListener('change', async () => {
+          const value = sel.value;
           try {
-            state.project = await sendJson('PUT', `/api/project/robot/${id}`, { [what]: sel.value });
-            logLine(`${id}: ${what} ${sel.value} saved to project.toml (plan again to apply it)`);
+            state.project = await sendJson('PUT', `/api/project/robot/${id}`, { [what]: value });
             const cell = await getJson<CellView>('/api/cell');
             if (cell) {
               state.cell = cell;
@@ -665,6 +672,8 @@ function buildCellEdit(): void {
               buildJog();
             }
             buildCellEdit();
+            // Logged once the page shows it (tests wait for this line).
+            logLine(`${id}: ${what} ${value} saved to project.toml (plan again to apply it)`);
           } catch (e) {
             logLine(`${id}: ${(e as Error).message}`);
             sel.value = eq[what];

@@ -267,6 +267,7 @@ try {
   await page.screenshot({ path: path.join(artifacts, 'robot-model.png') });
   await page.selectOption('[data-testid="robot-T_ROB2-model"]', 'IRB2400_16');
   await page.waitForFunction(() => document.getElementById('log').textContent.includes('T_ROB2: model IRB2400_16 saved'));
+  check((await page.inputValue('[data-testid="robot-T_ROB2-model"]')) === 'IRB2400_16', 'and back to the IRB 2400/16');
   const facets = [[[0, 0, 0], [0, 40, 0], [40, 0, 0]], [[0, 0, 0], [40, 0, 0], [0, 0, 40]], [[0, 0, 0], [0, 0, 40], [0, 40, 0]], [[40, 0, 0], [0, 40, 0], [0, 0, 40]]];
   const stl = `solid t\n${facets.map((f) => `facet normal 0 0 0\nouter loop\n${f.map((v) => `vertex ${v.join(' ')}\n`).join('')}endloop\nendfacet\n`).join('')}endsolid t\n`;
   await page.setInputFiles('[data-testid="upload-file"]', { name: 'tetra.stl', mimeType: 'model/stl', buffer: Buffer.from(stl) });

@@ -91,6 +91,8 @@ pub struct TaskChange {
     pub speed_mm_s: Option<f64>,
     /// See [`TaskView`].
     pub transition: Option<TransitionStrategy>,
+    /// See [`TaskView`].
+    pub process: Option<Process>,
 }
 
 impl TaskChange {
@@ -143,6 +145,9 @@ impl TaskChange {
         }
         if let Some(v) = self.transition {
             t.transition = v;
+        }
+        if let Some(v) = self.process {
+            t.process = v;
         }
         Ok(())
     }

@@ -37,6 +37,34 @@ async fn a_change_is_saved_and_reloaded() {
 }
 
 #[tokio::test]
+async fn a_task_may_change_its_process() {
+    let f = Folder::planned();
+    let r = f.router();
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/task/T_ROB2",
+        &[("host", HOST), JSON],
+        Body::from(r#"{"process": "spray"}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    assert_eq!(a.json()["tasks"][1]["process"], "spray");
+    let saved = rosi_io::project::load(&f.path().join("project.toml")).unwrap();
+    assert_eq!(saved.tasks[1].process, rosi_cell::Process::Spray);
+    let a = send(
+        &r,
+        Method::PUT,
+        "/api/project/task/T_ROB2",
+        &[("host", HOST), JSON],
+        Body::from(r#"{"process": "paint"}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::BAD_REQUEST);
+    assert!(a.error().contains("unknown variant"), "{}", a.error());
+}
+
+#[tokio::test]
 async fn bad_changes_are_refused_and_nothing_is_saved() {
     let f = Folder::planned();
     let r = f.router();
