@@ -20,6 +20,8 @@ interface State {
   cadFace: Int32Array | null;
   /** Whether a click on the workpiece toggles its CAD face's exclusion from spraying. */
   picking: boolean;
+  /** The patch of every workpiece triangle (faces.json; -1: not painted). */
+  patches: Int32Array | null;
   report: any;
   files: FileEntry[];
   motion: Map<string, MotionView>;
@@ -31,7 +33,7 @@ interface State {
   speed: number;
 }
 const state: State = {
-  cell: null, cadFace: null, picking: false, report: null, files: [], motion: new Map(), project: null,
+  cell: null, cadFace: null, picking: false, patches: null, report: null, files: [], motion: new Map(), project: null,
   time: 0, t0: 0, t1: 0, playing: false, speed: 1,
 };
 // For tests and the curious: window.rosi.
@@ -110,6 +112,7 @@ async function loadFolderLayers(): Promise<void> {
     for (const p of extractPaths(doc, name)) paths.push(p);
   }
   scene.setPatches(patches);
+  state.patches = patches;
   markSkipped();
   const range = scene.setCoating(coating);
   drawColourBar(range);
@@ -761,6 +764,20 @@ function buildFiles(): void {
 }
 
 /** The report's figures: known sections first, anything else generically. */
+/** Highlight the triangles of `patches` (none: clear); the number of triangles lit. */
+function highlightPatches(patches: number[]): number {
+  const ids = state.patches;
+  if (!ids || !patches.length) {
+    scene.setHighlighted(null);
+    return 0;
+  }
+  const want = new Set(patches);
+  const mask = Uint8Array.from(ids, (p) => (want.has(p) ? 1 : 0));
+  scene.setHighlighted(mask);
+  return mask.reduce((a, b) => a + b, 0);
+}
+(window as any).rosi.highlightPatches = highlightPatches;
+
 function buildFigures(): void {
   const box = $('figures');
   box.replaceChildren();
@@ -783,9 +800,26 @@ function buildFigures(): void {
     }
     return t;
   };
+  // Feasibility first: each reason shows its region on the part when clicked.
+  const fz = r.feasibility;
+  if (fz) {
+    box.append(el('h3', {}, 'Feasibility'));
+    box.append(el('div', { 'data-testid': 'feasible' }, fz.feasible ? 'feasible: the part can be done completely' : 'not feasible:'));
+    (fz.reasons ?? []).forEach((why: any, i: number) => {
+      const item = el('div', { class: 'warn reason', 'data-testid': `reason-${i}`, title: 'show the region on the part' },
+        `${why.task}: ${String(why.kind).replace(/_/g, ' ')} — about ${fmt(why.area_cm2 ?? 0, 1)} cm², patches ${(why.patches ?? []).join(', ')}; e.g. ${why.detail ?? ''}`);
+      item.addEventListener('click', () => {
+        const on = !item.classList.contains('on');
+        box.querySelectorAll('.reason').forEach((x) => x.classList.remove('on'));
+        item.classList.toggle('on', on);
+        highlightPatches(on ? why.patches ?? [] : []);
+      });
+      box.append(item);
+    });
+  }
   box.append(el('h3', {}, 'Stages'));
   box.append(table((r.stages ?? []).map((s: any) => [s.stage, s.status, s.seconds == null ? '' : `${fmt(s.seconds, 3)} s`]), ['stage', 'status', 'time']));
-  const known = new Set(['schema', 'generator', 'project', 'stages', 'missing_stages', 'warnings']);
+  const known = new Set(['schema', 'generator', 'project', 'stages', 'missing_stages', 'warnings', 'feasibility']);
   for (const [key, value] of Object.entries(r)) {
     if (known.has(key) || value == null) continue;
     box.append(el('h3', {}, key.replace(/_/g, ' ')));

@@ -164,6 +164,7 @@ export class CellScene {
   private dragged: { id: string; object: THREE.Object3D; onEnd: (delta: THREE.Matrix4) => void } | null = null;
   private pivot: THREE.Object3D | null = null;
   private marked: Uint8Array | null = null;
+  private highlighted: Uint8Array | null = null;
   private normalsLines: THREE.LineSegments | null = null;
   private mode: DisplayMode = 'smooth';
   private baseColours: Float32Array | null = null;
@@ -308,6 +309,12 @@ export class CellScene {
   /** Triangles to mark (faces left out of spraying), drawn dark red over every colouring. */
   setMarked(marked: Uint8Array | null): void {
     this.marked = marked;
+    this.applyColours();
+  }
+
+  /** Triangles to highlight (the region of a feasibility reason), drawn orange on top. */
+  setHighlighted(mask: Uint8Array | null): void {
+    this.highlighted = mask;
     this.applyColours();
   }
 
@@ -510,6 +517,10 @@ export class CellScene {
       }
       if (this.marked && this.marked[t]) {
         c.setRGB(0.45, 0.08, 0.08);
+        have = true;
+      }
+      if (this.highlighted && this.highlighted[t]) {
+        c.setRGB(1.0, 0.55, 0.0);
         have = true;
       }
       if (have) for (let k = 0; k < 3; k++) c.toArray(col, 9 * t + 3 * k);

@@ -139,6 +139,15 @@ try {
   log('layers with data:', available.join(', '));
   // faces.json: patches and film per triangle.
   check(available.includes('patches') && available.includes('coating'), `patch and film layers have data (${available.join(', ')})`);
+  // Feasibility: the demonstrator is feasible; a reason's region lights up on the part (the
+  // page's highlighter, driven with patch 0 here since the demo has no reason to click).
+  check((await page.textContent('[data-testid="feasible"]')).startsWith('feasible'), 'the report says the demonstrator is feasible');
+  const unlit = await canvasStats(page);
+  const lit = await page.evaluate(() => window.rosi.highlightPatches([0]));
+  await settle(page);
+  const litStats = await canvasStats(page);
+  check(lit > 0 && litStats.hash !== unlit.hash, `a region is highlighted on the part (${lit} triangles)`);
+  await page.evaluate(() => window.rosi.highlightPatches([]));
   const layerOn = {};
   for (const id of ['patches', 'coating']) layerOn[id] = await page.isChecked(`#layer-${id}`);
   for (const id of ['patches', 'coating']) await page.uncheck(`#layer-${id}`);
