@@ -53,13 +53,15 @@ pub fn paintable_selected(
     down_cutoff: f64,
 ) -> Vec<bool> {
     let mut p = paintable_faces(mesh, down_cutoff);
-    if let Some(ids) = mesh.cad_faces() {
-        let only = workpiece.only_cad_faces.as_deref();
-        for (p, id) in p.iter_mut().zip(ids) {
-            let outside = only.is_some_and(|o| !o.contains(&id.0));
-            if outside || workpiece.skip_cad_faces.contains(&id.0) {
-                *p = false;
-            }
+    let ids = |v: &[u32]| {
+        v.iter()
+            .map(|&i| rosi_core::CadFaceId(i))
+            .collect::<Vec<_>>()
+    };
+    let only = workpiece.only_cad_faces.as_deref().map(ids);
+    if let Some(keep) = mesh.cad_selection(only.as_deref(), &ids(&workpiece.skip_cad_faces)) {
+        for (p, k) in p.iter_mut().zip(keep) {
+            *p &= k;
         }
     }
     p

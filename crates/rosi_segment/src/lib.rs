@@ -208,20 +208,10 @@ pub fn segment(mesh: &TriMesh, opts: &SegmentOptions, warnings: &mut Warnings) -
         }
     }
     if opts.cad_faces.is_some() || !opts.skip_cad_faces.is_empty() {
-        match mesh.cad_faces() {
-            Some(ids) => {
-                let sorted = |v: &[CadFaceId]| {
-                    let mut v = v.to_vec();
-                    v.sort_unstable();
-                    v
-                };
-                let only = opts.cad_faces.as_deref().map(sorted);
-                let skip = sorted(&opts.skip_cad_faces);
-                for (p, id) in paintable.iter_mut().zip(ids) {
-                    let outside = only.as_ref().is_some_and(|o| o.binary_search(id).is_err());
-                    if outside || skip.binary_search(id).is_ok() {
-                        *p = false;
-                    }
+        match mesh.cad_selection(opts.cad_faces.as_deref(), &opts.skip_cad_faces) {
+            Some(keep) => {
+                for (p, k) in paintable.iter_mut().zip(keep) {
+                    *p &= k;
                 }
             }
             None => warnings.push(

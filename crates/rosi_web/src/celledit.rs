@@ -104,13 +104,9 @@ pub struct Equipment {
     pub tool: Option<String>,
 }
 
-/// The tools the page offers: those of the default cell (spray gun, hot-air gun).
+/// The tools the page offers: the built-in spray gun and hot-air gun.
 fn tool_choices() -> Vec<rosi_cell::Tool> {
-    Project::default()
-        .robots
-        .into_iter()
-        .map(|r| r.tool)
-        .collect()
+    vec![rosi_cell::default_spray_gun(), rosi_cell::default_dryer()]
 }
 
 /// The cell part of the project view.

@@ -323,6 +323,32 @@ impl TriMesh {
         self.cad_faces.as_deref()
     }
 
+    /// Per face, whether a CAD face selection keeps it: its CAD face is in `only` (when given)
+    /// and not in `skip`. `None` when the mesh carries no CAD face ids.
+    #[must_use]
+    pub fn cad_selection(
+        &self,
+        only: Option<&[CadFaceId]>,
+        skip: &[CadFaceId],
+    ) -> Option<Vec<bool>> {
+        let sorted = |v: &[CadFaceId]| {
+            let mut v = v.to_vec();
+            v.sort_unstable();
+            v
+        };
+        let only = only.map(sorted);
+        let skip = sorted(skip);
+        let ids = self.cad_faces()?;
+        Some(
+            ids.iter()
+                .map(|id| {
+                    only.as_ref().is_none_or(|o| o.binary_search(id).is_ok())
+                        && skip.binary_search(id).is_err()
+                })
+                .collect(),
+        )
+    }
+
     /// Set or clear the per-face CAD face ids.
     ///
     /// # Errors
