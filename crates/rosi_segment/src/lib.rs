@@ -28,6 +28,13 @@ pub struct SegmentOptions {
     /// Patches smaller than this are merged into their best neighbour (m²). Default
     /// 0.0025 m² = (default spray radius 50 mm)².
     pub min_patch_area: f64,
+    /// Patches narrower than this — twice their area over their border length, the width of a
+    /// strip — are merged like tiny ones into a neighbour whose reference normal admits all
+    /// their faces and lies within 75° of their mean normal (m). A raster across such a strip
+    /// is all links; its neighbour's strokes run over it instead. A narrow patch without such a
+    /// neighbour (a plate's side wall) stays, without a warning. Default 20 mm (a rounded edge
+    /// a remeshed triangle or two wide, as on the demonstrator).
+    pub min_patch_width: f64,
     /// Faces with `n · up` below this are not paintable (they face down towards the holder,
     /// where the guns working from above cannot aim) and get no patch; `None` keeps every face
     /// that is not resting on the holder. Default `Some(-0.5)` (more than 120° from up).
@@ -63,6 +70,7 @@ impl Default for SegmentOptions {
             angle_tolerance: deg(20.0),
             max_reference_deviation: deg(90.0),
             min_patch_area: 0.0025,
+            min_patch_width: 0.020,
             down_facing_limit: Some(-0.5),
             contact_angle: deg(5.0),
             contact_tolerance: 0.001,
@@ -158,7 +166,9 @@ impl Segmentation {
 ///    region closest to its mean normal, so a dome becomes one patch centred on its top.
 /// 3. Patches smaller than [`SegmentOptions::min_patch_area`] are merged into the neighbour
 ///    with the longest shared border whose reference normal admits all their faces (they may
-///    cross feature edges here); a tiny patch without such a neighbour stays (warning).
+///    cross feature edges here); a tiny patch without such a neighbour stays (warning). Strips
+///    narrower than [`SegmentOptions::min_patch_width`] are merged the same way, into a
+///    neighbour facing their way (within 75° of their mean normal), or stay.
 /// 4. Patch optimisation: a patch with inner boundary loops (holes) is cut along its sweep
 ///    direction (the frame's `u`) through the middle of every hole; a hole-free patch whose
 ///    border is not monotone along `u` (a cutting plane perpendicular to `u` would cross the

@@ -20,8 +20,35 @@ fn members(labels: &Labels) -> Vec<Vec<FaceId>> {
     m
 }
 
+/// A narrow patch merges only into a neighbour whose reference normal is within this angle of
+/// the patch's mean normal (cosine of 75°: a plate's 90° side wall never joins its top).
+const NARROW_FACING_COS: f64 = 0.258_819_045_102_520_8;
+
+/// The border length of every label: the summed length of the edges of its faces whose other
+/// side is another label, an unpainted face or nothing.
+fn border_lengths(ctx: &Context<'_>, labels: &Labels) -> Vec<f64> {
+    let mut border = vec![0.0; labels.reference.len()];
+    for (fi, l) in labels.face.iter().enumerate() {
+        let Some(l) = *l else { continue };
+        let f = FaceId::from_idx(fi);
+        for e in ctx.topo.face_edges(f) {
+            let inner = ctx
+                .topo
+                .edge_faces(e)
+                .iter()
+                .any(|&g| g != f && labels.face[g.idx()] == Some(l));
+            if !inner {
+                let k = ctx.topo.edge(e);
+                border[l as usize] += (ctx.mesh.position(k.a) - ctx.mesh.position(k.b)).norm();
+            }
+        }
+    }
+    border
+}
+
 /// Merge patches below the minimum area into the neighbour with the longest shared border whose
-/// reference normal admits all their faces.
+/// reference normal admits all their faces; strips below the minimum width the same way, into
+/// a neighbour that also faces their way.
 pub(crate) fn merge_tiny(
     ctx: &Context<'_>,
     opts: &SegmentOptions,
@@ -34,10 +61,16 @@ pub(crate) fn merge_tiny(
         .iter()
         .map(|fs| fs.iter().map(|&f| ctx.mesh.face_area(f)).sum())
         .collect();
+    let border = border_lengths(ctx, labels);
+    let narrow: Vec<bool> = area
+        .iter()
+        .zip(&border)
+        .map(|(&a, &b)| b > 0.0 && 2.0 * a / b < opts.min_patch_width)
+        .collect();
     let mut order: Vec<(f64, u32)> = area
         .iter()
         .enumerate()
-        .filter(|(l, a)| **a < opts.min_patch_area && !mem[*l].is_empty())
+        .filter(|(l, a)| (**a < opts.min_patch_area || narrow[*l]) && !mem[*l].is_empty())
         .map(|(l, a)| (*a, u32::try_from(l).unwrap_or(u32::MAX)))
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -45,9 +78,12 @@ pub(crate) fn merge_tiny(
     let mut kept_area = 0.0;
     for &(_, l) in &order {
         let li = l as usize;
-        if mem[li].is_empty() || area[li] >= opts.min_patch_area {
+        let tiny = area[li] < opts.min_patch_area;
+        if mem[li].is_empty() || !(tiny || narrow[li]) {
             continue;
         }
+        // A strip must face its new patch's way; a tiny patch need not.
+        let facing = (!tiny).then(|| mean_normal(ctx.mesh, &mem[li]).0);
         let mut shared: BTreeMap<u32, f64> = BTreeMap::new();
         for &f in &mem[li] {
             for e in ctx.topo.face_edges(f) {
@@ -66,9 +102,10 @@ pub(crate) fn merge_tiny(
         cands.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         let target = cands.into_iter().map(|(_, m)| m).find(|&m| {
             let r = labels.reference[m as usize];
-            mem[li]
-                .iter()
-                .all(|&f| ctx.normals[f.idx()].is_none_or(|n| n.dot(&r) > cos_ref))
+            facing.is_none_or(|n| n.is_some_and(|n| n.dot(&r) >= NARROW_FACING_COS))
+                && mem[li]
+                    .iter()
+                    .all(|&f| ctx.normals[f.idx()].is_none_or(|n| n.dot(&r) > cos_ref))
         });
         match target {
             Some(m) => {
@@ -82,10 +119,11 @@ pub(crate) fn merge_tiny(
                 area[mi] += area[li];
                 area[li] = 0.0;
             }
-            None => {
+            None if tiny => {
                 kept += 1;
                 kept_area += area[li];
             }
+            None => {}
         }
     }
     if kept > 0 {

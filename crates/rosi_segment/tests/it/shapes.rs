@@ -172,3 +172,63 @@ fn faces_resting_on_the_holder_are_never_painted() {
     assert_eq!(seg.patches.len(), 6);
     assert!(seg.excluded.is_empty());
 }
+
+/// The demonstrator's rounded top edge (5 mm radius, 7.9 mm of arc) is a strip a triangle or
+/// two wide that the angle tolerance cuts off from both the rim and the disc top. As its own
+/// patches it got rasters across it: strokes of 1 cm and links of 17 cm, 0.5 m of travel per
+/// half for the dryer. Narrower than `min_patch_width`, it joins the disc top.
+#[test]
+fn a_rounded_edge_narrower_than_the_minimum_width_joins_the_disc_top() {
+    const EDGE: CadFaceId = CadFaceId(2);
+    const TOP: CadFaceId = CadFaceId(3);
+    let mesh = shape(ShapeKind::Demonstrator, 6_000);
+    let cad = mesh.cad_faces().unwrap();
+    let edge_patches = |seg: &rosi_segment::Segmentation| {
+        seg.patches
+            .iter()
+            .filter(|p| p.faces.iter().any(|f| cad[f.idx()] == EDGE))
+            .map(|p| p.faces.iter().any(|f| cad[f.idx()] == TOP))
+            .collect::<Vec<bool>>()
+    };
+    let (seg, w) = run(&mesh, &SegmentOptions::default());
+    assert!(w.is_empty(), "{:?}", w.items());
+    let with_top = edge_patches(&seg);
+    assert!(
+        !with_top.is_empty() && with_top.iter().all(|&t| t),
+        "{with_top:?}"
+    );
+    // Without the width rule the edge is patches of its own (the regression).
+    let (seg, _) = run(
+        &mesh,
+        &SegmentOptions {
+            min_patch_width: 0.0,
+            ..SegmentOptions::default()
+        },
+    );
+    assert!(edge_patches(&seg).iter().any(|&t| !t));
+}
+
+/// A plate's 10 mm side walls are as narrow as the rounded edge, but they face 90° away from
+/// the top: they stay patches of their own. (The hole walls, below the minimum area, are
+/// kept with a warning as before.)
+#[test]
+fn a_plates_narrow_side_walls_stay_patches_of_their_own() {
+    let mesh = shape(ShapeKind::PlateHoles, 6_000);
+    let (seg, _) = run(&mesh, &SegmentOptions::default());
+    let mut walls = 0;
+    for p in &seg.patches {
+        let vertical = p
+            .faces
+            .iter()
+            .filter(|&&f| mesh.face_normal(f).unwrap().z.abs() < 0.1)
+            .count();
+        assert!(
+            vertical == 0 || vertical == p.faces.len(),
+            "patch {} mixes {vertical} wall faces with {} others",
+            p.id,
+            p.faces.len() - vertical
+        );
+        walls += usize::from(vertical > 0);
+    }
+    assert!(walls >= 4, "{walls} wall patches");
+}
