@@ -210,6 +210,15 @@ pub struct CoverOptions {
     /// them are transitions. 0 runs every patch on its own. Default 0.5 (the hop is shorter
     /// than half a zig-zag link).
     pub chain_gap: f64,
+    /// The spray direction along a stroke is the surface normal smoothed over this arc length
+    /// (the standard deviation of a Gaussian window, m): the gun aims at the mean normal of the
+    /// surface under its spot, so it rolls gradually over a bend much sharper than the spot (a
+    /// rounded edge a few millimetres in radius) instead of swinging round with the normal,
+    /// which its wrist could not follow at process speed and which piled paint on the edge; on
+    /// evenly curved strokes the direction stays the normal (within 3σ of a stroke end it
+    /// leans a little towards the stroke's inside). `None`: half the tool radius;
+    /// `Some(0.0)`: the raw normals. Default `None`.
+    pub aim_smoothing: Option<f64>,
     /// Patch ordering (the TSP over the chained rasters, see [`route`]).
     pub order: order::OrderOptions,
     /// Nozzle clearance in concave corners: stroke points too close to the part get their
@@ -233,6 +242,7 @@ impl Default for CoverOptions {
             clearance_tolerance: 0.1,
             max_direct_link: 2.5,
             chain_gap: 0.5,
+            aim_smoothing: None,
             order: order::OrderOptions::default(),
             clearance: clearance::ClearanceOptions::default(),
         }
@@ -288,23 +298,12 @@ fn oriented(chain: &Chain, v: Variant) -> Vec<Vec<Piece>> {
     strokes
 }
 
-fn ends(chain: &Chain, v: Variant) -> (Point3, Point3) {
+/// The first and last path point of `chain` run as `v`.
+fn ends(chain: &Chain, v: Variant) -> Option<(PathPoint, PathPoint)> {
     let s = oriented(chain, v);
-    let first = s
-        .iter()
-        .flatten()
-        .find_map(|p| p.points.first())
-        .map(|p| p.tcp);
-    let last = s
-        .iter()
-        .flatten()
-        .rev()
-        .find_map(|p| p.points.last())
-        .map(|p| p.tcp);
-    (
-        first.unwrap_or_else(Point3::origin),
-        last.unwrap_or_else(Point3::origin),
-    )
+    let first = s.iter().flatten().find_map(|p| p.points.first())?;
+    let last = s.iter().flatten().rev().find_map(|p| p.points.last())?;
+    Some((*first, *last))
 }
 
 /// The coverage path of one task over the patches of `seg` (world-frame `mesh`, the one the
@@ -404,11 +403,23 @@ pub fn route(
             (0..starts).map(|k| c.rotated(k)).collect()
         })
         .collect();
-    let ends_of: Vec<Vec<(Point3, Point3)>> = forms
+    let end_points: Vec<Vec<Option<(PathPoint, PathPoint)>>> = forms
         .iter()
         .map(|f| {
             f.iter()
                 .flat_map(|c| VARIANTS.iter().map(move |&v| ends(c, v)))
+                .collect()
+        })
+        .collect();
+    let ends_of: Vec<Vec<(Point3, Point3)>> = end_points
+        .iter()
+        .map(|alts| {
+            alts.iter()
+                .map(|e| {
+                    e.map_or((Point3::origin(), Point3::origin()), |(a, b)| {
+                        (a.tcp, b.tcp)
+                    })
+                })
                 .collect()
         })
         .collect();
@@ -422,7 +433,22 @@ pub fn route(
             )
         })
         .collect();
-    let visits: Vec<(usize, usize)> = match order::order(&items, None, &opts.order) {
+    let planner = TransitionPlanner::new(mesh, tool.standoff, opts.clearance_tolerance, opts.up);
+    // Few chains are ordered exactly, by the lengths of the transitions themselves: a hop
+    // that the straight line would make through the part (from the side band over the rim
+    // to the dome) costs its detour. Many are ordered by straight lines.
+    let ordered = if items.len() <= opts.order.exact_max_items {
+        let points = end_points
+            .iter()
+            .flatten()
+            .flatten()
+            .flat_map(|&(a, b)| [a, b]);
+        let cost = transition::PlannedCost::new(&planner, tool.transition, points);
+        order::order_with_cost(&items, None, &opts.order, &cost)
+    } else {
+        order::order(&items, None, &opts.order)
+    };
+    let visits: Vec<(usize, usize)> = match ordered {
         Ok(t) => t.visits.iter().map(|v| (v.item, v.alternative)).collect(),
         Err(e) => {
             warnings.push(
@@ -433,7 +459,6 @@ pub fn route(
             nearest_neighbour(&ends_of)
         }
     };
-    let planner = TransitionPlanner::new(mesh, tool.standoff, opts.clearance_tolerance, opts.up);
     let mut unclear = 0usize;
     let mut prev_exit: Option<PathPoint> = None;
     for (item, alt) in visits {

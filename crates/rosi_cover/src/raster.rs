@@ -279,6 +279,13 @@ impl RasterContext<'_> {
             self.finish_end(&mut pts, k1, false);
             self.finish_end(&mut pts, k0, true);
         }
+        let sigma = self
+            .opts
+            .aim_smoothing
+            .unwrap_or(0.5 * self.tool.tool_radius);
+        if sigma > 0.0 {
+            smooth_aim(&mut pts, sigma);
+        }
         self.to_path(&pts)
     }
 
@@ -355,6 +362,35 @@ fn along_long_side(f: &PatchFrame) -> PatchFrame {
         w: f.w,
         min: [f.min[1], -f.max[0], f.min[2]],
         max: [f.max[1], -f.min[0], f.max[2]],
+    }
+}
+
+/// Gaussian smoothing of the normals along the stroke (standard deviation `sigma` of arc
+/// length, window ±3σ cut at the stroke ends).
+fn smooth_aim(pts: &mut [SurfPoint], sigma: f64) {
+    if pts.len() < 3 {
+        return;
+    }
+    let mut s = vec![0.0; pts.len()];
+    for i in 1..pts.len() {
+        s[i] = s[i - 1] + (pts[i].p - pts[i - 1].p).norm();
+    }
+    let ns: Vec<Vector3> = pts.iter().map(|p| p.n).collect();
+    let inv = 1.0 / (2.0 * sigma * sigma);
+    let mut lo = 0;
+    for (i, p) in pts.iter_mut().enumerate() {
+        while s[i] - s[lo] > 3.0 * sigma {
+            lo += 1;
+        }
+        let mut sum = Vector3::zeros();
+        for j in lo..ns.len() {
+            let d = s[j] - s[i];
+            if d > 3.0 * sigma {
+                break;
+            }
+            sum += ns[j] * (-d * d * inv).exp();
+        }
+        p.n = sum.try_normalize(1e-12).unwrap_or(ns[i]);
     }
 }
 
@@ -457,5 +493,90 @@ mod tests {
             ..opts
         });
         assert!(unchecked > 0.07, "{unchecked}");
+    }
+
+    fn angle(a: &rosi_core::math::Vector3, b: &rosi_core::math::Vector3) -> f64 {
+        a.cross(b).norm().atan2(a.dot(b))
+    }
+
+    fn turn_rate(pts: &[super::SurfPoint]) -> f64 {
+        pts.windows(2)
+            .map(|w| angle(&w[0].n, &w[1].n) / (w[1].p - w[0].p).norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// A stroke over a 5 mm rounded edge from a top face down a side face, 1 mm steps.
+    fn over_an_edge() -> Vec<super::SurfPoint> {
+        use rosi_core::math::{Point3, Vector3};
+        let f = 0.005;
+        let mut pts = Vec::new();
+        let mut push = |p: Point3, n: Vector3| {
+            pts.push(super::SurfPoint {
+                p,
+                n,
+                on_part: true,
+            });
+        };
+        for i in 0..=100 {
+            push(
+                Point3::new(-0.1 + 0.001 * f64::from(i), 0.0, 0.0),
+                Vector3::z(),
+            );
+        }
+        for i in 1..8 {
+            let a = std::f64::consts::FRAC_PI_2 * f64::from(i) / 8.0;
+            let n = Vector3::new(a.sin(), 0.0, a.cos());
+            push(Point3::new(0.0, 0.0, -f) + n * f, n);
+        }
+        for i in 0..=100 {
+            push(Point3::new(f, 0.0, -f - 0.001 * f64::from(i)), Vector3::x());
+        }
+        pts
+    }
+
+    #[test]
+    fn the_aim_rolls_over_a_sharp_bend_and_follows_the_faces_away_from_it() {
+        let raw = over_an_edge();
+        let mut pts = raw.clone();
+        super::smooth_aim(&mut pts, 0.025);
+        // The raw normal turns 90° within 8 mm (over 190 rad/m). The mean of two directions
+        // 90° apart turns twice as fast as their weights move where they are even, so the aim
+        // turns at most 2 / (σ √(2π)) = 32 rad/m (the slope of a Gaussian step).
+        assert!(turn_rate(&raw) > 150.0, "{}", turn_rate(&raw));
+        assert!(turn_rate(&pts) < 33.0, "{}", turn_rate(&pts));
+        // Beyond 3σ of the bend the aim is the face normal.
+        for (a, b) in raw.iter().zip(&pts) {
+            if a.p.x < -0.08 || a.p.z < -0.085 {
+                assert!(angle(&a.n, &b.n) < 1e-9, "{:?} {:?}", a.p, b.n);
+            }
+        }
+        // Halfway round the bend the gun aims at about 45°.
+        let mid = pts[104].n;
+        assert!((mid.x - mid.z).abs() < 0.1, "{mid:?}");
+    }
+
+    #[test]
+    fn the_aim_stays_the_normal_on_an_evenly_curved_stroke() {
+        use rosi_core::math::{Point3, Vector3};
+        // Half a ring of radius 60 mm (a hole wall seen from inside: 17 rad/m), 2 mm steps.
+        let r = 0.06;
+        let raw: Vec<super::SurfPoint> = (0..=94)
+            .map(|i| {
+                let a = f64::from(i) * 0.002 / r;
+                let n = Vector3::new(-a.cos(), -a.sin(), 0.0);
+                super::SurfPoint {
+                    p: Point3::origin() - n * r,
+                    n,
+                    on_part: true,
+                }
+            })
+            .collect();
+        let mut pts = raw.clone();
+        super::smooth_aim(&mut pts, 0.025);
+        for (i, (a, b)) in raw.iter().zip(&pts).enumerate() {
+            if (38..=56).contains(&i) {
+                assert!(angle(&a.n, &b.n) < 1e-9, "{i}: {:?} {:?}", a.n, b.n);
+            }
+        }
     }
 }

@@ -2,12 +2,16 @@
 //! hemisphere methods, a straight and a lifted move, and `auto` — per transition the shortest
 //! candidate that keeps the required clearance from the part, checked against the mesh.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
+
 use rosi_cell::TransitionStrategy;
 use rosi_core::math::{Aabb, Point3, Vector3};
 use rosi_core::mesh::TriMesh;
 use rosi_core::path::PathPoint;
 
 use crate::grid::MeshProximity;
+use crate::order::TravelCost;
 
 /// What transition planning needs about the part.
 #[derive(Debug)]
@@ -259,6 +263,63 @@ impl<'a> TransitionPlanner<'a> {
             };
         }
         out
+    }
+}
+
+/// The length of the transition [`TransitionPlanner::plan`] gives between two path points, as
+/// the travel cost of the patch order ([`crate::order::order_with_cost`]); a transition that
+/// cannot keep the clearance counts twice its length. The points are the chain ends (their
+/// spray directions matter); a point that is not one costs the straight line. Memoised.
+pub struct PlannedCost<'a> {
+    planner: &'a TransitionPlanner<'a>,
+    strategy: TransitionStrategy,
+    ends: HashMap<PointKey, PathPoint>,
+    memo: RefCell<HashMap<(PointKey, PointKey), f64>>,
+}
+
+/// A point's exact coordinates as a hash key.
+type PointKey = [u64; 3];
+
+fn point_key(p: &Point3) -> PointKey {
+    [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+}
+
+impl<'a> PlannedCost<'a> {
+    /// The cost of `planner`'s transitions with `strategy` between any two of `ends`.
+    pub fn new(
+        planner: &'a TransitionPlanner<'a>,
+        strategy: TransitionStrategy,
+        ends: impl IntoIterator<Item = PathPoint>,
+    ) -> Self {
+        Self {
+            planner,
+            strategy,
+            ends: ends.into_iter().map(|p| (point_key(&p.tcp), p)).collect(),
+            memo: RefCell::new(HashMap::new()),
+        }
+    }
+}
+
+impl TravelCost for PlannedCost<'_> {
+    fn cost(&self, from: &Point3, to: &Point3) -> f64 {
+        let key = (point_key(from), point_key(to));
+        if let Some(&c) = self.memo.borrow().get(&key) {
+            return c;
+        }
+        let c = match (self.ends.get(&key.0), self.ends.get(&key.1)) {
+            (Some(a), Some(b)) => {
+                let t = self.planner.plan(a, b, self.strategy);
+                let pts: Vec<Point3> = t.points.iter().map(|p| p.tcp).collect();
+                length(&pts) * if t.clear { 1.0 } else { 2.0 }
+            }
+            _ => (to - from).norm(),
+        };
+        self.memo.borrow_mut().insert(key, c);
+        c
+    }
+
+    fn is_symmetric(&self) -> bool {
+        false
     }
 }
 

@@ -42,10 +42,12 @@ fn demo_runs_every_stage_and_writes_the_output_folder() {
     // Coverage paths for both tasks (issue 6).
     let paths = rep["paths"].as_array().unwrap();
     assert_eq!(paths.len(), 2);
+    // Issue 6's bar: transitions at most 5 % of the path on the demonstrator, for both tools
+    // (measured: sprayer 2.1 %, dryer 4.7 %).
     for p in paths {
         assert!(p["strokes"].as_u64().unwrap() > 10, "{p}");
         assert!(
-            p["transition_share_percent"].as_f64().unwrap() <= 10.0,
+            p["transition_share_percent"].as_f64().unwrap() <= 5.0,
             "{p}"
         );
     }

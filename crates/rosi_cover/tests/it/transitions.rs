@@ -63,3 +63,33 @@ fn every_method_keeps_clear_of_the_cube_and_auto_is_shortest() {
     assert!(t.clear);
     assert!(t.points.len() > 2);
 }
+
+/// The patch order's cost of a hop is the planned transition's length: across the cube from
+/// side to side that is the way over the top, not the straight line through it; a clear hop
+/// costs its straight length; a point that is not a chain end costs the straight line.
+#[test]
+fn the_planned_cost_of_a_hop_through_the_part_is_its_detour() {
+    use rosi_cover::order::TravelCost;
+    use rosi_cover::transition::PlannedCost;
+    let cube = shape(ShapeKind::Cube, 1_200);
+    let s = 0.1;
+    let planner = TransitionPlanner::new(&cube, s, 0.1, Vector3::z());
+    let east = at(Point3::new(0.1, 0.0, 0.1), Vector3::x(), s);
+    let west = at(Point3::new(-0.1, 0.0, 0.1), -Vector3::x(), s);
+    let east_high = at(Point3::new(0.1, 0.0, 0.15), Vector3::x(), s);
+    let cost = PlannedCost::new(&planner, TransitionStrategy::Auto, [east, west, east_high]);
+    let straight = (west.tcp - east.tcp).norm();
+    let across = cost.cost(&east.tcp, &west.tcp);
+    assert!(across > 1.3 * straight, "{across} vs {straight}");
+    let planned = planner.plan(&east, &west, TransitionStrategy::Auto);
+    let len: f64 = planned
+        .points
+        .windows(2)
+        .map(|w| (w[1].tcp - w[0].tcp).norm())
+        .sum();
+    assert!((across - len).abs() < 1e-12, "{across} vs {len}");
+    let near = cost.cost(&east.tcp, &east_high.tcp);
+    assert!((near - 0.05).abs() < 1e-9, "{near}");
+    let other = Point3::new(0.5, 0.5, 0.5);
+    assert!((cost.cost(&east.tcp, &other) - (other - east.tcp).norm()).abs() < 1e-12);
+}
