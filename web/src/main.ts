@@ -563,24 +563,100 @@ async function savePaint(change: { skip_cad_faces?: number[]; only_cad_faces?: n
   }
 }
 
-/** A click (not a drag) on the workpiece while picking: toggle its CAD face. */
+/** The CAD faces of `triangles` (those that have one), sorted. */
+function cadFacesOf(triangles: Iterable<number>): number[] {
+  const ids = state.cadFace;
+  const out = new Set<number>();
+  if (!ids) return [];
+  for (const t of triangles) {
+    const id = ids[t];
+    if (id !== undefined && id >= 0) out.add(id);
+  }
+  return [...out].sort((x, y) => x - y);
+}
+
+/** Leave the CAD faces `ids` out of spraying (`out`), or spray them again. */
+function setSkipped(ids: number[], out: boolean, what: string): void {
+  const c = state.project?.cell;
+  if (!c || !ids.length) {
+    logLine(`${what}: no CAD face selected`);
+    return;
+  }
+  const skip = new Set(c.skip_cad_faces);
+  for (const id of ids) {
+    if (out) skip.add(id);
+    else skip.delete(id);
+  }
+  const list = ids.length > 8 ? `${ids.slice(0, 8).join(', ')}, …` : ids.join(', ');
+  void savePaint({ skip_cad_faces: [...skip] }, `${what}: CAD face${ids.length > 1 ? 's' : ''} ${list} ${out ? 'left out of spraying' : 'sprayed again'}`);
+}
+
+/** How a click picks while picking: one CAD face, or every CAD face of the clicked patch. */
+function pickBy(): 'face' | 'patch' {
+  return ($<HTMLSelectElement>('pick-by')?.value as 'face' | 'patch') ?? 'face';
+}
+
+/**
+ * Picking faces to spray on the workpiece. A click (not a drag) toggles the CAD face under it,
+ * or every CAD face of its patch; a drag with Shift held draws a box and leaves the CAD faces
+ * of the triangles facing the camera inside it out of spraying (with Alt as well: sprays them
+ * again). The view does not orbit during a box drag.
+ */
 function installPicking(): void {
   const canvas = $<HTMLCanvasElement>('canvas');
   let down: [number, number] | null = null;
-  canvas.addEventListener('pointerdown', (e) => (down = [e.clientX, e.clientY]));
+  let box: HTMLDivElement | null = null;
+  const endBox = () => {
+    box?.remove();
+    box = null;
+    scene.controls.enabled = true;
+  };
+  // Capture: before the orbit controls see the press.
+  canvas.addEventListener('pointerdown', (e) => {
+    down = [e.clientX, e.clientY];
+    if (state.picking && e.shiftKey && e.button === 0) {
+      scene.controls.enabled = false;
+      box = el('div', { class: 'select-box', 'data-testid': 'select-box' }) as HTMLDivElement;
+      document.body.append(box);
+    }
+  }, { capture: true });
+  canvas.addEventListener('pointermove', (e) => {
+    if (!box || !down) return;
+    Object.assign(box.style, {
+      left: `${Math.min(down[0], e.clientX)}px`, top: `${Math.min(down[1], e.clientY)}px`,
+      width: `${Math.abs(e.clientX - down[0])}px`, height: `${Math.abs(e.clientY - down[1])}px`,
+    });
+  });
   canvas.addEventListener('pointerup', (e) => {
     const start = down;
     down = null;
+    if (box && start) {
+      endBox();
+      const tris = scene.trianglesInRect(start[0], start[1], e.clientX, e.clientY);
+      setSkipped(cadFacesOf(tris), !e.altKey, `box of ${tris.length} triangles`);
+      return;
+    }
+    endBox();
     if (!state.picking || !start || Math.hypot(e.clientX - start[0], e.clientY - start[1]) > 4) return;
     const t = scene.pickTriangle(e.clientX, e.clientY);
-    const id = t === null ? undefined : state.cadFace?.[t];
     const c = state.project?.cell;
-    if (id === undefined || id < 0 || !c) return;
-    const skip = new Set(c.skip_cad_faces);
-    const out = !skip.has(id);
-    if (out) skip.add(id);
-    else skip.delete(id);
-    void savePaint({ skip_cad_faces: [...skip] }, `CAD face ${id} ${out ? 'left out of spraying' : 'sprayed again'}`);
+    if (t === null || !c) return;
+    if (pickBy() === 'patch') {
+      const patch = state.patches?.[t];
+      if (patch === undefined || patch < 0 || !state.patches) {
+        logLine('pick: that triangle is in no patch (not painted, or no patches planned)');
+        return;
+      }
+      const tris: number[] = [];
+      state.patches.forEach((p, i) => { if (p === patch) tris.push(i); });
+      const ids = cadFacesOf(tris);
+      const skip = new Set(c.skip_cad_faces);
+      setSkipped(ids, !ids.every((id) => skip.has(id)), `patch ${patch}`);
+      return;
+    }
+    const ids = cadFacesOf([t]);
+    if (!ids.length) return;
+    setSkipped(ids, !new Set(c.skip_cad_faces).has(ids[0]), 'pick');
   });
 }
 installPicking();
@@ -604,6 +680,9 @@ function dragObject(id: string | null): void {
   });
   document.querySelectorAll('[data-drag]').forEach((b) => b.classList.toggle('on', (b as HTMLElement).dataset.drag === id));
 }
+
+/** Names of workpiece files (what the upload and the folder choice accept). */
+const PART_FILE = /\.(stl|obj|ply|step|stp|iges|igs)$/i;
 
 /** The poses of holder, workpiece and robot bases, and the workpiece file: edited here, saved
  *  to project.toml by the server (plan again to apply them). */
@@ -714,10 +793,14 @@ function buildCellEdit(): void {
     state.picking = !state.picking;
     pick.classList.toggle('on', state.picking);
   });
+  const by = el('select', { id: 'pick-by', 'data-testid': 'pick-by', title: 'what a click picks; Shift+drag picks a box, Shift+Alt+drag sprays a box again' }) as HTMLSelectElement;
+  by.append(el('option', { value: 'face' }, 'by CAD face'), el('option', { value: 'patch' }, 'by patch'));
+  by.disabled = pick.disabled;
   const clear = el('button', { type: 'button', 'data-testid': 'paint-clear' }, 'Spray all') as HTMLButtonElement;
   clear.disabled = !p.editable;
   clear.addEventListener('click', () => savePaint({ skip_cad_faces: [], only_cad_faces: null }, 'every face is sprayed'));
-  faces.append(pick, ' ', clear);
+  faces.append(pick, ' ', by, ' ', clear);
+  faces.append(el('div', { class: 'small' }, 'while picking: click a face, or Shift+drag a box (Shift+Alt+drag: spray again)'));
   if (!state.cadFace) faces.append(el('div', { class: 'small' }, 'the part has no CAD faces (a mesh file)'));
   form.append(faces);
   // The workpiece file.
@@ -739,6 +822,7 @@ function buildCellEdit(): void {
     try {
       state.project = await sendFile(`/api/project/workpiece?name=${encodeURIComponent(f.name)}&units=${units.value}`, f);
       logLine(`workpiece uploaded: ${f.name} is the project's workpiece (plan to see it)`);
+      await refreshFiles();
       buildCellEdit();
     } catch (e) {
       logLine(`workpiece: ${(e as Error).message}`);
@@ -749,7 +833,36 @@ function buildCellEdit(): void {
   const lab2 = el('label');
   lab2.append('units ', units, ' ', send);
   fs.append(lab, lab2);
+  // Or a file already in the served folder (copied there by other means than the page).
+  const parts = state.files
+    .map((f) => f.path)
+    .filter((p) => PART_FILE.test(p) && p !== 'workpiece.stl');
+  const choose = el('select', { 'data-testid': 'folder-file', title: 'a STEP, IGES or mesh file in the served folder' }) as HTMLSelectElement;
+  for (const p of parts) choose.append(el('option', { value: p }, p));
+  const use = el('button', { type: 'button', 'data-testid': 'folder-file-use' }, 'Use') as HTMLButtonElement;
+  choose.disabled = use.disabled = !p.editable || parts.length === 0;
+  use.addEventListener('click', async () => {
+    const path = choose.value;
+    try {
+      state.project = await sendJson('PUT', '/api/project/workpiece/file', { path, units: units.value });
+      logLine(`workpiece: ${path} is the project's workpiece (plan to see it)`);
+      buildCellEdit();
+    } catch (e) {
+      logLine(`workpiece: ${(e as Error).message}`);
+    }
+  });
+  const lab3 = el('label');
+  lab3.append('or in the folder ', choose, ' ', use);
+  fs.append(lab3);
+  if (parts.length === 0) fs.append(el('div', { class: 'small' }, 'no STEP, IGES or mesh file in the folder yet'));
   form.append(fs);
+}
+
+/** The folder's file list again (after an upload), and the download list with it. */
+async function refreshFiles(): Promise<void> {
+  const files = await getJson<{ files: FileEntry[] }>('/api/files');
+  if (files) state.files = files.files;
+  buildFiles();
 }
 
 function buildFiles(): void {
@@ -763,7 +876,6 @@ function buildFiles(): void {
   }
 }
 
-/** The report's figures: known sections first, anything else generically. */
 /** Highlight the triangles of `patches` (none: clear); the number of triangles lit. */
 function highlightPatches(patches: number[]): number {
   const ids = state.patches;
@@ -778,6 +890,7 @@ function highlightPatches(patches: number[]): number {
 }
 (window as any).rosi.highlightPatches = highlightPatches;
 
+/** The report's figures: known sections first, anything else generically. */
 function buildFigures(): void {
   const box = $('figures');
   box.replaceChildren();

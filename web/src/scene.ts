@@ -306,6 +306,39 @@ export class CellScene {
     return hit?.faceIndex ?? null;
   }
 
+  /**
+   * The workpiece triangles facing the camera whose centres lie in a rectangle of the canvas
+   * (client pixels, any two opposite corners): a box selection.
+   */
+  trianglesInRect(x0: number, y0: number, x1: number, y1: number): number[] {
+    const m = this.workpiece;
+    if (!m) return [];
+    const c = this.renderer.domElement.getBoundingClientRect();
+    const [left, right] = [Math.min(x0, x1), Math.max(x0, x1)];
+    const [top, bottom] = [Math.min(y0, y1), Math.max(y0, y1)];
+    m.updateMatrixWorld();
+    const pos = m.geometry.getAttribute('position');
+    const eye = this.camera.getWorldPosition(new THREE.Vector3());
+    const a = new THREE.Vector3();
+    const b = new THREE.Vector3();
+    const d = new THREE.Vector3();
+    const centre = new THREE.Vector3();
+    const out: number[] = [];
+    for (let t = 0; t < pos.count / 3; t++) {
+      a.fromBufferAttribute(pos, 3 * t).applyMatrix4(m.matrixWorld);
+      b.fromBufferAttribute(pos, 3 * t + 1).applyMatrix4(m.matrixWorld);
+      d.fromBufferAttribute(pos, 3 * t + 2).applyMatrix4(m.matrixWorld);
+      centre.copy(a).add(b).add(d).divideScalar(3);
+      const normal = b.sub(a).cross(d.sub(a));
+      if (normal.dot(a.copy(eye).sub(centre)) <= 0) continue;
+      const p = centre.project(this.camera);
+      const x = c.left + ((p.x + 1) / 2) * c.width;
+      const y = c.top + ((1 - p.y) / 2) * c.height;
+      if (p.z < 1 && x >= left && x <= right && y >= top && y <= bottom) out.push(t);
+    }
+    return out;
+  }
+
   /** Triangles to mark (faces left out of spraying), drawn dark red over every colouring. */
   setMarked(marked: Uint8Array | null): void {
     this.marked = marked;

@@ -265,6 +265,30 @@ try {
   await page.click('[data-testid="paint-clear"]');
   await page.waitForFunction(() => document.getElementById('log').textContent.includes('every face is sprayed'));
   check((await page.textContent('[data-testid="paint-skip"]')).includes('none'), 'spray all clears the selection');
+  // A box drawn with Shift held leaves the CAD faces inside it out; by patch, a click takes
+  // every CAD face of the clicked patch.
+  await page.click('[data-testid="paint-pick"]');
+  await page.keyboard.down('Shift');
+  await page.mouse.move(box.x + mid[0] - 60, box.y + mid[1] - 40);
+  await page.mouse.down();
+  for (let k = 1; k <= 6; k++) await page.mouse.move(box.x + mid[0] - 60 + 20 * k, box.y + mid[1] - 40 + 14 * k);
+  const drawn = await page.isVisible('[data-testid="select-box"]');
+  await page.mouse.up();
+  await page.keyboard.up('Shift');
+  await page.waitForFunction(() => /box of \d+ triangles: CAD faces? [\d, …]+ left out of spraying/.test(document.getElementById('log').textContent), null, { timeout: 10000 }).catch(() => {});
+  const boxed = await page.textContent('[data-testid="paint-skip"]');
+  check(drawn && /left out \(CAD faces\): \d+/.test(boxed), `a Shift+drag box leaves its CAD faces out: "${boxed}" (box drawn: ${drawn})`);
+  await page.screenshot({ path: path.join(artifacts, 'box-selection.png') });
+  await page.click('[data-testid="paint-clear"]');
+  await page.waitForFunction(() => (document.getElementById('log').textContent.match(/every face is sprayed/g) ?? []).length >= 2);
+  await page.selectOption('[data-testid="pick-by"]', 'patch');
+  await page.mouse.click(box.x + mid[0], box.y + mid[1]);
+  await page.waitForFunction(() => /patch \d+: CAD faces? [\d, …]+ left out of spraying/.test(document.getElementById('log').textContent), null, { timeout: 10000 }).catch(() => {});
+  const byPatch = (await page.textContent('#log')).split('\n').find((l) => /patch \d+: CAD face/.test(l));
+  check(byPatch !== undefined, `a click by patch leaves the patch's CAD faces out: "${byPatch}"`);
+  await page.click('[data-testid="paint-pick"]');
+  await page.click('[data-testid="paint-clear"]');
+  await page.waitForFunction(() => (document.getElementById('log').textContent.match(/every face is sprayed/g) ?? []).length >= 3);
   // Choose another robot model: the cell is redrawn with it.
   const beforeModel = await canvasStats(page);
   await page.selectOption('[data-testid="robot-T_ROB2-model"]', 'IRB6620');
@@ -284,6 +308,15 @@ try {
   await page.waitForFunction(() => /workpiece (uploaded|tetra)/.test(document.getElementById('log').textContent));
   const source = await page.textContent('[data-testid="workpiece-source"]');
   check(source.includes('tetra.stl'), `uploaded workpiece is the project's: "${source}"`);
+  // The uploaded file is in the folder now: choose it from there, as a file in metres.
+  await page.waitForFunction(() => [...document.querySelectorAll('[data-testid="folder-file"] option')].some((o) => o.value === 'input/tetra.stl'));
+  await page.selectOption('[data-testid="folder-file"]', 'input/tetra.stl');
+  await page.selectOption('[data-testid="upload-units"]', 'm');
+  await page.click('[data-testid="folder-file-use"]');
+  await page.waitForFunction(() => document.getElementById('log').textContent.includes("workpiece: input/tetra.stl is the project's workpiece"));
+  const chosen = await page.textContent('[data-testid="workpiece-source"]');
+  check(chosen.includes('tetra.stl (m)'), `a file in the folder becomes the workpiece: "${chosen}"`);
+  await page.selectOption('[data-testid="upload-units"]', 'mm');
   await page.setInputFiles('[data-testid="upload-file"]', { name: 'broken.stl', mimeType: 'model/stl', buffer: Buffer.from('solid b\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n') });
   await page.click('[data-testid="upload"]');
   await page.waitForFunction(() => document.getElementById('log').textContent.includes('workpiece: broken.stl:'));

@@ -2,7 +2,8 @@
 //! (`PUT /api/project/pose/{object}`), and a new workpiece file (`PUT /api/project/workpiece`,
 //! the file's bytes as the body). Both save `project.toml` atomically; an uploaded file is
 //! checked before it is kept and written atomically under `input/` in the served folder, never
-//! anywhere else. Millimetres and degrees; orientations as fixed-axis rotations about x, then
+//! anywhere else; a file already in the folder may be chosen instead
+//! (`PUT /api/project/workpiece/file`). Millimetres and degrees; orientations as fixed-axis rotations about x, then
 //! y, then z (`R = Rz · Ry · Rx`).
 
 use axum::body::{to_bytes, Body};
@@ -18,6 +19,7 @@ use rosi_robot::RobotModelId;
 use serde::{Deserialize, Serialize};
 
 use crate::api::{error_response, load_project};
+use crate::folder::{resolve_file, Resolve};
 use crate::settings::{begin_change, refuse_change, save_project};
 use crate::AppState;
 
@@ -473,6 +475,104 @@ pub(crate) async fn put_workpiece(
     // A new part's own frame says nothing about how it should sit: place it automatically.
     project.workpiece.placement = Placement::Auto;
     save_project(&s, project, &format!("workpiece {}", q.name)).await
+}
+
+/// The body of `PUT /api/project/workpiece/file`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileChoice {
+    /// The file, relative to the served folder (`/`-separated, as `GET /api/files` lists it).
+    pub path: String,
+    /// Length unit of a mesh file (`mm`, `m`, `in`); default `mm`.
+    #[serde(default)]
+    pub units: Option<String>,
+}
+
+/// `PUT /api/project/workpiece/file` with `{"path": "input/part.stp", "units": "mm"}`: a file
+/// already in the served folder (put there by other means than an upload) becomes the
+/// project's workpiece with the automatic placement, checked like an upload first. Paths out
+/// of the folder (`..`, absolute, through links) are refused; so are files over the upload
+/// limit.
+pub(crate) async fn put_workpiece_file(
+    State(s): State<AppState>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    let (choice, mut project): (FileChoice, _) =
+        match begin_change(&s, &headers, body, "workpiece file").await {
+            Ok(v) => v,
+            Err(r) => return r,
+        };
+    let shown = &choice.path;
+    let full = match resolve_file(&s.root, shown) {
+        Ok(p) => p,
+        Err(Resolve::Refused(why)) => {
+            return error_response(StatusCode::BAD_REQUEST, format!("workpiece file: {why}"))
+        }
+        Err(Resolve::NotFound) => {
+            return error_response(
+                StatusCode::NOT_FOUND,
+                format!("workpiece file: no file {shown} in the served folder"),
+            )
+        }
+        Err(Resolve::Outside) => {
+            return error_response(
+                StatusCode::FORBIDDEN,
+                format!("workpiece file: {shown} lies outside the served folder"),
+            )
+        }
+    };
+    let name = full
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let kind = match kind_of(&name) {
+        Ok(k) => k,
+        Err(why) => return error_response(StatusCode::BAD_REQUEST, why),
+    };
+    let units = match choice.units.as_deref().map(str::parse::<LengthUnit>) {
+        None => LengthUnit::Mm,
+        Some(Ok(u)) => u,
+        Some(Err(why)) => return error_response(StatusCode::BAD_REQUEST, format!("units: {why}")),
+    };
+    let limit = s.max_upload_bytes;
+    let checked = tokio::task::spawn_blocking({
+        let full = full.clone();
+        let shown = shown.clone();
+        move || {
+            let size = std::fs::metadata(&full).map_or(0, |m| m.len());
+            if size > limit as u64 {
+                return Err((
+                    StatusCode::PAYLOAD_TOO_LARGE,
+                    format!(
+                        "{shown}: {size} bytes, larger than the limit of {limit} bytes                          (rosi3d serve --max-upload-mb)"
+                    ),
+                ));
+            }
+            let bytes = std::fs::read(&full).map_err(|e| {
+                (
+                    StatusCode::INTERNAL_SERVER_ERROR,
+                    format!("cannot read {shown}: {e}"),
+                )
+            })?;
+            check_upload(&shown, &kind, units, &bytes)
+                .map_err(|why| (StatusCode::UNPROCESSABLE_ENTITY, why))
+        }
+    })
+    .await;
+    match checked {
+        Ok(Ok(())) => {}
+        Ok(Err((status, why))) => return error_response(status, why),
+        Err(_) => {
+            return error_response(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                "cannot check the file: the checking task failed",
+            )
+        }
+    }
+    project.workpiece.source = WorkpieceSource::File { path: full, units };
+    project.workpiece.placement = Placement::Auto;
+    save_project(&s, project, &format!("workpiece {shown}")).await
 }
 
 #[cfg(test)]

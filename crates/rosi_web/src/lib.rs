@@ -211,6 +211,10 @@ pub fn router(opts: &ServeOptions) -> Result<Router, WebError> {
             put(celledit::put_workpiece)
                 .layer(axum::extract::DefaultBodyLimit::max(opts.max_upload_bytes)),
         )
+        .route(
+            "/api/project/workpiece/file",
+            put(celledit::put_workpiece_file),
+        )
         .route("/api/plan", post(job::post_plan))
         .route("/api/job", get(job::get_job))
         .route("/api/events", get(job::events))

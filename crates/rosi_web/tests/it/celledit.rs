@@ -375,3 +375,85 @@ async fn a_robot_model_and_tool_are_chosen_from_the_offered_ones() {
         assert!(a.error().contains(needle), "{body}: {}", a.error());
     }
 }
+
+#[tokio::test]
+async fn a_file_already_in_the_folder_becomes_the_workpiece_and_paths_out_are_refused() {
+    let f = Folder::planned();
+    let r = f.router();
+    std::fs::create_dir_all(f.path().join("parts")).unwrap();
+    std::fs::write(f.path().join("parts/tetra.stl"), tetrahedron()).unwrap();
+    std::fs::write(
+        f.path().join("parts/bad.stl"),
+        "solid t\nfacet normal 0 0 1\n",
+    )
+    .unwrap();
+    let outside = tempfile::tempdir().unwrap();
+    std::fs::write(outside.path().join("x.stl"), tetrahedron()).unwrap();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(
+        outside.path().join("x.stl"),
+        f.path().join("parts/link.stl"),
+    )
+    .unwrap();
+    let before = std::fs::read(f.path().join("project.toml")).unwrap();
+    let put = |body: String| {
+        let r = r.clone();
+        async move {
+            send(
+                &r,
+                Method::PUT,
+                "/api/project/workpiece/file",
+                &[("host", HOST), JSON],
+                Body::from(body),
+            )
+            .await
+        }
+    };
+    for (path, status, needle) in [
+        ("../x.stl", StatusCode::BAD_REQUEST, "'..' is not allowed"),
+        (
+            "/etc/passwd",
+            StatusCode::BAD_REQUEST,
+            "absolute paths are not allowed",
+        ),
+        (
+            "parts/none.stl",
+            StatusCode::NOT_FOUND,
+            "no file parts/none.stl",
+        ),
+        ("report.json", StatusCode::BAD_REQUEST, "unknown file type"),
+        (
+            "parts/bad.stl",
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "parts/bad.stl: ",
+        ),
+        #[cfg(unix)]
+        (
+            "parts/link.stl",
+            StatusCode::FORBIDDEN,
+            "outside the served folder",
+        ),
+    ] {
+        let a = put(format!(r#"{{"path": "{path}"}}"#)).await;
+        assert_eq!(a.status, status, "{path}: {}", a.text());
+        assert!(a.error().contains(needle), "{path}: {}", a.error());
+    }
+    assert_eq!(
+        std::fs::read(f.path().join("project.toml")).unwrap(),
+        before
+    );
+    let a = put(r#"{"path": "parts/tetra.stl", "units": "m"}"#.to_owned()).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    assert_eq!(a.json()["cell"]["workpiece_source"], "tetra.stl (m)");
+    let saved = rosi_io::project::load(&f.path().join("project.toml")).unwrap();
+    match &saved.workpiece.source {
+        WorkpieceSource::File { path, units } => {
+            assert_eq!(
+                path.canonicalize().unwrap(),
+                f.path().join("parts/tetra.stl").canonicalize().unwrap()
+            );
+            assert_eq!(*units, rosi_core::units::LengthUnit::M);
+        }
+        other => panic!("not a file workpiece: {other:?}"),
+    }
+}
