@@ -105,6 +105,15 @@ export interface CellEditView {
   only_cad_faces: number[] | null;
   /** Never spray these CAD faces. */
   skip_cad_faces: number[];
+  /** The mesh edits (`[workpiece]` scale, flip_cad_faces, feature_borders, smooth_borders). */
+  edits: MeshEdits;
+}
+
+export interface MeshEdits {
+  scale: number;
+  flip_cad_faces: number[];
+  feature_borders: [number, number][];
+  smooth_borders: [number, number][];
 }
 
 export interface ProjectView { name: string; tasks: TaskView[]; editable: boolean; cell: CellEditView; }

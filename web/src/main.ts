@@ -552,7 +552,7 @@ function markSkipped(): void {
   scene.setMarked(Uint8Array.from(ids, (id) => (skip.has(id) || (only !== null && !only.has(id)) ? 1 : 0)));
 }
 
-async function savePaint(change: { skip_cad_faces?: number[]; only_cad_faces?: number[] | null }, what: string): Promise<void> {
+async function savePaint(change: PaintChange, what: string): Promise<void> {
   try {
     state.project = await sendJson('PUT', '/api/project/paint', change);
     logLine(`${what} (saved to project.toml; plan again to apply it)`);
@@ -561,6 +561,16 @@ async function savePaint(change: { skip_cad_faces?: number[]; only_cad_faces?: n
   } catch (e) {
     logLine(`paint selection: ${(e as Error).message}`);
   }
+}
+
+/** A change of `PUT /api/project/paint`: the CAD faces to spray and the mesh edits. */
+interface PaintChange {
+  skip_cad_faces?: number[];
+  only_cad_faces?: number[] | null;
+  scale?: number;
+  flip_cad_faces?: number[];
+  feature_borders?: [number, number][];
+  smooth_borders?: [number, number][];
 }
 
 /** The CAD faces of `triangles` (those that have one), sorted. */
@@ -591,9 +601,12 @@ function setSkipped(ids: number[], out: boolean, what: string): void {
   void savePaint({ skip_cad_faces: [...skip] }, `${what}: CAD face${ids.length > 1 ? 's' : ''} ${list} ${out ? 'left out of spraying' : 'sprayed again'}`);
 }
 
-/** How a click picks while picking: one CAD face, or every CAD face of the clicked patch. */
+/** How a click picks (one CAD face, or every CAD face of the clicked patch) and what a pick
+ * does; kept while the panel is redrawn after each save. */
+const pickChoice: { by: 'face' | 'patch'; action: 'skip' | 'flip' | 'feature' | 'smooth' } = { by: 'face', action: 'skip' };
+
 function pickBy(): 'face' | 'patch' {
-  return ($<HTMLSelectElement>('pick-by')?.value as 'face' | 'patch') ?? 'face';
+  return pickChoice.by;
 }
 
 /**
@@ -633,14 +646,13 @@ function installPicking(): void {
     if (box && start) {
       endBox();
       const tris = scene.trianglesInRect(start[0], start[1], e.clientX, e.clientY);
-      setSkipped(cadFacesOf(tris), !e.altKey, `box of ${tris.length} triangles`);
+      applyPick(cadFacesOf(tris), `box of ${tris.length} triangles`, e.altKey ? 'off' : 'on');
       return;
     }
     endBox();
     if (!state.picking || !start || Math.hypot(e.clientX - start[0], e.clientY - start[1]) > 4) return;
     const t = scene.pickTriangle(e.clientX, e.clientY);
-    const c = state.project?.cell;
-    if (t === null || !c) return;
+    if (t === null || !state.project) return;
     if (pickBy() === 'patch') {
       const patch = state.patches?.[t];
       if (patch === undefined || patch < 0 || !state.patches) {
@@ -649,15 +661,66 @@ function installPicking(): void {
       }
       const tris: number[] = [];
       state.patches.forEach((p, i) => { if (p === patch) tris.push(i); });
-      const ids = cadFacesOf(tris);
-      const skip = new Set(c.skip_cad_faces);
-      setSkipped(ids, !ids.every((id) => skip.has(id)), `patch ${patch}`);
+      applyPick(cadFacesOf(tris), `patch ${patch}`, 'toggle');
       return;
     }
-    const ids = cadFacesOf([t]);
-    if (!ids.length) return;
-    setSkipped(ids, !new Set(c.skip_cad_faces).has(ids[0]), 'pick');
+    applyPick(cadFacesOf([t]), 'pick', 'toggle', true);
   });
+}
+
+function pickAction(): 'skip' | 'flip' | 'feature' | 'smooth' {
+  return pickChoice.action;
+}
+
+/** The first CAD face of a border being picked (mark or clear border: two clicks). */
+let borderStart: number | null = null;
+
+/**
+ * Apply a pick of the CAD faces `ids`: leave them out of spraying or spray them again, paint
+ * their sheets from the other side or not (`on`, `off`, or `toggle`: off when all are on);
+ * or, for borders, a single clicked face (`click`) starts a border and the next one ends it.
+ */
+function applyPick(ids: number[], what: string, mode: 'on' | 'off' | 'toggle', click = false): void {
+  const c = state.project?.cell;
+  if (!c || !ids.length) {
+    logLine(`${what}: no CAD face selected`);
+    return;
+  }
+  const action = pickAction();
+  const all = (set: Set<number>) => ids.every((id) => set.has(id));
+  if (action === 'skip') {
+    const skip = new Set(c.skip_cad_faces);
+    setSkipped(ids, mode === 'toggle' ? !all(skip) : mode === 'on', what);
+    return;
+  }
+  if (action === 'flip') {
+    const flip = new Set(c.edits.flip_cad_faces);
+    const on = mode === 'toggle' ? !all(flip) : mode === 'on';
+    for (const id of ids) {
+      if (on) flip.add(id);
+      else flip.delete(id);
+    }
+    void savePaint({ flip_cad_faces: [...flip] }, `${what}: CAD face${ids.length > 1 ? 's' : ''} ${ids.join(', ')} painted from ${on ? 'the other side' : 'their own side again'}`);
+    return;
+  }
+  if (!click || ids.length !== 1) {
+    logLine(`${what}: a border is picked by clicking the CAD faces on either side of it, one after the other`);
+    return;
+  }
+  const id = ids[0];
+  if (borderStart === null || borderStart === id) {
+    borderStart = id;
+    logLine(`border: CAD face ${id} picked, now click the face on the other side`);
+    return;
+  }
+  const pair: [number, number] = [Math.min(borderStart, id), Math.max(borderStart, id)];
+  borderStart = null;
+  const other = (v: [number, number][]) => v.filter(([a, b]) => a !== pair[0] || b !== pair[1]);
+  const feature = action === 'feature';
+  const change = feature
+    ? { feature_borders: [...other(c.edits.feature_borders), pair], smooth_borders: other(c.edits.smooth_borders) }
+    : { smooth_borders: [...other(c.edits.smooth_borders), pair], feature_borders: other(c.edits.feature_borders) };
+  void savePaint(change, `border ${pair[0]}–${pair[1]} ${feature ? 'marked as a feature edge' : 'cleared: patches may cross it'}`);
 }
 installPicking();
 
@@ -780,12 +843,15 @@ function buildCellEdit(): void {
     fs.append(save, ' ', drag);
     form.append(fs);
   }
-  // The CAD faces to spray.
+  // The CAD faces to spray, and the mesh edits.
   const faces = el('fieldset');
-  faces.append(el('legend', {}, 'faces to spray'));
+  faces.append(el('legend', {}, 'faces to spray · mesh'));
   const list = (v: number[]) => (v.length ? v.join(', ') : 'none');
+  const pairs = (v: [number, number][]) => (v.length ? v.map(([a, b]) => `${a}–${b}`).join(', ') : 'none');
   faces.append(el('div', { 'data-testid': 'paint-skip', class: 'small' },
     `left out (CAD faces): ${list(c.skip_cad_faces)}${c.only_cad_faces ? ` · only: ${list(c.only_cad_faces)}` : ''}`));
+  faces.append(el('div', { 'data-testid': 'mesh-edits', class: 'small' },
+    `painted from the other side: ${list(c.edits.flip_cad_faces)} · feature borders: ${pairs(c.edits.feature_borders)} · cleared borders: ${pairs(c.edits.smooth_borders)}`));
   const pick = el('button', { type: 'button', 'data-testid': 'paint-pick', title: 'click a face of the workpiece to leave its CAD face out of spraying, or back in' }, 'Pick faces') as HTMLButtonElement;
   pick.classList.toggle('on', state.picking);
   pick.disabled = !p.editable || !state.cadFace;
@@ -793,15 +859,37 @@ function buildCellEdit(): void {
     state.picking = !state.picking;
     pick.classList.toggle('on', state.picking);
   });
-  const by = el('select', { id: 'pick-by', 'data-testid': 'pick-by', title: 'what a click picks; Shift+drag picks a box, Shift+Alt+drag sprays a box again' }) as HTMLSelectElement;
+  const by = el('select', { id: 'pick-by', 'data-testid': 'pick-by', title: 'what a click picks; Shift+drag picks a box, Shift+Alt+drag undoes a box' }) as HTMLSelectElement;
   by.append(el('option', { value: 'face' }, 'by CAD face'), el('option', { value: 'patch' }, 'by patch'));
-  by.disabled = pick.disabled;
+  by.value = pickChoice.by;
+  by.addEventListener('change', () => (pickChoice.by = by.value as typeof pickChoice.by));
+  const action = el('select', { id: 'pick-action', 'data-testid': 'pick-action', title: 'what a pick does' }) as HTMLSelectElement;
+  action.append(
+    el('option', { value: 'skip' }, 'leave out / spray'),
+    el('option', { value: 'flip' }, 'paint other side'),
+    el('option', { value: 'feature' }, 'mark border'),
+    el('option', { value: 'smooth' }, 'clear border'),
+  );
+  action.value = pickChoice.action;
+  action.addEventListener('change', () => {
+    pickChoice.action = action.value as typeof pickChoice.action;
+    borderStart = null;
+  });
+  by.disabled = action.disabled = pick.disabled;
   const clear = el('button', { type: 'button', 'data-testid': 'paint-clear' }, 'Spray all') as HTMLButtonElement;
   clear.disabled = !p.editable;
   clear.addEventListener('click', () => savePaint({ skip_cad_faces: [], only_cad_faces: null }, 'every face is sprayed'));
-  faces.append(pick, ' ', by, ' ', clear);
-  faces.append(el('div', { class: 'small' }, 'while picking: click a face, or Shift+drag a box (Shift+Alt+drag: spray again)'));
+  faces.append(pick, ' ', by, ' ', action, ' ', clear);
+  faces.append(el('div', { class: 'small' }, 'while picking: click a face, or Shift+drag a box (Shift+Alt+drag: undo); a border: click the faces on either side'));
   if (!state.cadFace) faces.append(el('div', { class: 'small' }, 'the part has no CAD faces (a mesh file)'));
+  // Scale of the part (a file drawn at another scale).
+  const scale = el('input', { type: 'number', step: 'any', min: '0', value: String(c.edits.scale), 'data-testid': 'mesh-scale', title: 'uniform scale of the part about its file origin' }) as HTMLInputElement;
+  const applyScale = el('button', { type: 'button', 'data-testid': 'mesh-scale-apply' }, 'Apply') as HTMLButtonElement;
+  scale.disabled = applyScale.disabled = !p.editable;
+  applyScale.addEventListener('click', () => savePaint({ scale: Number(scale.value) }, `scale ${scale.value}`));
+  const scaleLabel = el('label');
+  scaleLabel.append('scale ', scale, ' ', applyScale);
+  faces.append(scaleLabel);
   form.append(faces);
   // The workpiece file.
   const fs = el('fieldset');

@@ -339,6 +339,19 @@ export class CellScene {
     return out;
   }
 
+  /** Where the centre of workpiece triangle `t` is, in client pixels (for tests). */
+  triangleOnScreen(t: number): [number, number] | null {
+    const m = this.workpiece;
+    if (!m) return null;
+    const pos = m.geometry.getAttribute('position');
+    if (3 * t + 2 >= pos.count) return null;
+    const centre = new THREE.Vector3();
+    for (let k = 0; k < 3; k++) centre.add(new THREE.Vector3().fromBufferAttribute(pos, 3 * t + k));
+    const p = centre.divideScalar(3).applyMatrix4(m.matrixWorld).project(this.camera);
+    const c = this.renderer.domElement.getBoundingClientRect();
+    return [c.left + ((p.x + 1) / 2) * c.width, c.top + ((1 - p.y) / 2) * c.height];
+  }
+
   /** Triangles to mark (faces left out of spraying), drawn dark red over every colouring. */
   setMarked(marked: Uint8Array | null): void {
     this.marked = marked;

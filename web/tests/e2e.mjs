@@ -286,6 +286,56 @@ try {
   await page.waitForFunction(() => /patch \d+: CAD faces? [\d, …]+ left out of spraying/.test(document.getElementById('log').textContent), null, { timeout: 10000 }).catch(() => {});
   const byPatch = (await page.textContent('#log')).split('\n').find((l) => /patch \d+: CAD face/.test(l));
   check(byPatch !== undefined, `a click by patch leaves the patch's CAD faces out: "${byPatch}"`);
+  // Paint a CAD face's sheet from the other side, and mark the border between two CAD faces
+  // by clicking either side of it (still picking, by CAD face).
+  await page.selectOption('[data-testid="pick-by"]', 'face');
+  await page.selectOption('[data-testid="pick-action"]', 'flip');
+  // A visible point of each of two CAD faces (the one under the point is that face).
+  const spots = await page.evaluate(() => {
+    const s = window.rosi.scene;
+    const ids = window.rosi.state.cadFace;
+    const r = document.getElementById('canvas').getBoundingClientRect();
+    const seen = s.trianglesInRect(r.left, r.top, r.right, r.bottom);
+    const out = {};
+    for (const t of seen) {
+      const id = ids[t];
+      if (out[id] || out.count >= 2) continue;
+      const at = s.triangleOnScreen(t);
+      if (at && s.pickTriangle(at[0], at[1]) !== null && ids[s.pickTriangle(at[0], at[1])] === id) {
+        out[id] = at;
+        out.count = (out.count ?? 0) + 1;
+      }
+    }
+    delete out.count;
+    return Object.entries(out).slice(0, 2);
+  });
+  check(spots.length === 2, `two CAD faces are visible to click: ${spots.map(([id]) => id).join(', ')}`);
+  if (spots.length === 2) {
+    const [[idA, a], [idB, b]] = spots;
+    await page.mouse.click(a[0], a[1]);
+    await page.waitForFunction(() => /painted from the other side \(saved/.test(document.getElementById('log').textContent), null, { timeout: 10000 }).catch(() => {});
+    const flipped = await page.textContent('[data-testid="mesh-edits"]');
+    check(flipped.includes(`other side: ${idA}`), `a clicked CAD face is painted from the other side: "${flipped}"`);
+    await page.selectOption('[data-testid="pick-action"]', 'feature');
+    await page.mouse.click(a[0], a[1]);
+    await page.mouse.click(b[0], b[1]);
+    const pair = [Number(idA), Number(idB)].sort((x, y) => x - y).join('–');
+    await page.waitForFunction((p) => document.getElementById('log').textContent.includes(`border ${p} marked`), pair, { timeout: 10000 }).catch(() => {});
+    const marked = await page.textContent('[data-testid="mesh-edits"]');
+    check(marked.includes(`feature borders: ${pair}`) && marked.includes(`other side: ${idA}`), `two clicks mark the border between CAD faces: "${marked}"`);
+    const saved = await page.evaluate(() => fetch('/api/project').then((r) => r.json()));
+    check(saved.cell.edits.feature_borders.length === 1 && saved.cell.edits.flip_cad_faces.length === 1, 'the mesh edits are in the saved project');
+    await page.selectOption('[data-testid="pick-action"]', 'skip');
+  }
+  await page.fill('[data-testid="mesh-scale"]', '2');
+  await page.click('[data-testid="mesh-scale-apply"]');
+  await page.waitForFunction(() => document.getElementById('log').textContent.includes('scale 2 (saved'));
+  check((await page.inputValue('[data-testid="mesh-scale"]')) === '2', 'the part\'s scale is saved');
+  await page.screenshot({ path: path.join(artifacts, 'mesh-edits.png') });
+  await page.fill('[data-testid="mesh-scale"]', '1');
+  await page.click('[data-testid="mesh-scale-apply"]');
+  await page.waitForFunction(() => document.getElementById('log').textContent.includes('scale 1 (saved'));
+  await page.evaluate(() => fetch('/api/project/paint', { method: 'PUT', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ flip_cad_faces: [], feature_borders: [] }) }));
   await page.click('[data-testid="paint-pick"]');
   await page.click('[data-testid="paint-clear"]');
   await page.waitForFunction(() => (document.getElementById('log').textContent.match(/every face is sprayed/g) ?? []).length >= 3);

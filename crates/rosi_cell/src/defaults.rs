@@ -134,6 +134,7 @@ impl Default for Project {
                 placement: Placement::Auto,
                 only_cad_faces: None,
                 skip_cad_faces: Vec::new(),
+                edits: crate::MeshEdits::default(),
             },
             tasks: vec![
                 TaskSettings {

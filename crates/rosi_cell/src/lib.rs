@@ -197,6 +197,49 @@ pub struct Workpiece {
     /// Never spray these CAD faces (e.g. a fixture surface or a masked area).
     #[serde(default)]
     pub skip_cad_faces: Vec<u32>,
+    /// Corrections of the part's geometry, applied as it is prepared.
+    #[serde(default)]
+    pub edits: MeshEdits,
+}
+
+/// Corrections of the workpiece's geometry, applied as it is prepared (what still matters of
+/// the original's mesh editor). CAD face ids are those of the CAD import, as in `faces.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct MeshEdits {
+    /// Uniform scale of the part about its file origin, after the length unit (a file drawn at
+    /// another scale). Default 1.
+    pub scale: f64,
+    /// Paint the sheets holding these CAD faces from their other side: every open connected
+    /// sheet with a face of one of them gets its normals inverted after repair (normals are
+    /// consistent per sheet; closed shells are always painted from outside). Default none.
+    pub flip_cad_faces: Vec<u32>,
+    /// The borders between these pairs of CAD faces are feature edges: no patch grows across
+    /// them. Default none.
+    pub feature_borders: Vec<[u32; 2]>,
+    /// The borders between these pairs of CAD faces are not feature edges: patches may grow
+    /// across them within the angle tolerance (a tangent border the import marks). Default
+    /// none.
+    pub smooth_borders: Vec<[u32; 2]>,
+}
+
+impl Default for MeshEdits {
+    fn default() -> Self {
+        Self {
+            scale: 1.0,
+            flip_cad_faces: Vec::new(),
+            feature_borders: Vec::new(),
+            smooth_borders: Vec::new(),
+        }
+    }
+}
+
+impl MeshEdits {
+    /// Whether the edits change nothing.
+    #[must_use]
+    pub fn is_identity(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// Process parameters of one task (SI units).
@@ -360,6 +403,21 @@ impl Project {
                 return Err(invalid(
                     format!("robots[{i}].tool.mass_kg"),
                     "must be > 0 (the controller rejects tools without mass)",
+                ));
+            }
+        }
+        let e = &self.workpiece.edits;
+        if !(e.scale > 0.0 && e.scale.is_finite()) {
+            return Err(invalid("workpiece.scale", "must be a finite number > 0"));
+        }
+        for (name, pairs) in [
+            ("workpiece.feature_borders", &e.feature_borders),
+            ("workpiece.smooth_borders", &e.smooth_borders),
+        ] {
+            if let Some([a, _]) = pairs.iter().find(|[a, b]| a == b) {
+                return Err(invalid(
+                    name,
+                    format!("[{a}, {a}] is no border: give two different CAD faces"),
                 ));
             }
         }

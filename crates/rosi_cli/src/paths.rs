@@ -33,12 +33,15 @@ pub fn run_paths(args: &PathsArgs) -> anyhow::Result<ExitCode> {
         &mut warnings,
     )?;
     let mut mesh = loaded.mesh;
+    let edits = &project.workpiece.edits;
+    rosi_job::pipeline::scale_part(&mut mesh, edits);
     if project.prepare.repair {
         repair::repair(&mut mesh, &RepairOptions::default(), &mut warnings);
     }
     if mesh.is_empty() {
         bail!("{}: no usable triangles", loaded.description);
     }
+    rosi_job::pipeline::flip_sheets(&mut mesh, edits, &mut warnings);
     // The same preparation as `rosi3d plan`, so that `plan --paths` accepts the file.
     if project.prepare.remesh {
         mesh = rosi_mesh_prep::remesh(
@@ -49,6 +52,7 @@ pub fn run_paths(args: &PathsArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("{}: remesh", loaded.description))?
         .0;
     }
+    rosi_job::pipeline::set_cad_borders(&mut mesh, edits, &mut warnings);
     let wobj = rosi_job::place_workpiece(&mesh, &project);
     let mut world = mesh.clone();
     world.transform(|p| wobj * p, |n| wobj.rotation * n);

@@ -80,11 +80,18 @@ impl PathSegment {
     /// Polyline length of the TCP path, metres.
     #[must_use]
     pub fn length(&self) -> f64 {
-        self.points
-            .windows(2)
-            .map(|w| (w[1].tcp - w[0].tcp).norm())
-            .sum()
+        positive_zero(
+            self.points
+                .windows(2)
+                .map(|w| (w[1].tcp - w[0].tcp).norm())
+                .sum(),
+        )
     }
+}
+
+/// `x` with an empty sum's −0.0 made +0.0 (reports printed "−0.00 m" for no transitions).
+fn positive_zero(x: f64) -> f64 {
+    x + 0.0
 }
 
 /// The ordered tool path of one task (one robot, one process).
@@ -106,11 +113,13 @@ impl TaskPath {
     /// Total TCP path length of the segments of `kind`, metres.
     #[must_use]
     pub fn length_of(&self, kind: SegmentKind) -> f64 {
-        self.segments
-            .iter()
-            .filter(|s| s.kind == kind)
-            .map(PathSegment::length)
-            .sum()
+        positive_zero(
+            self.segments
+                .iter()
+                .filter(|s| s.kind == kind)
+                .map(PathSegment::length)
+                .sum(),
+        )
     }
 
     /// Number of path points over all segments.

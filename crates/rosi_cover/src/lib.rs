@@ -632,11 +632,12 @@ impl PathFigures {
             .flat_map(|s| s.points.windows(2))
             .filter(|w| w[0].on_part && w[1].on_part)
             .map(|w| (w[1].tcp - w[0].tcp).norm())
-            .sum();
+            .sum::<f64>()
+            + 0.0; // an empty sum is −0.0
         let stroke_length = path.length_of(SegmentKind::Stroke);
         let link_length = path.length_of(SegmentKind::Link);
         let transition_length = path.length_of(SegmentKind::Transition);
-        let total_length: f64 = path.segments.iter().map(PathSegment::length).sum();
+        let total_length = path.segments.iter().map(PathSegment::length).sum::<f64>() + 0.0; // as above
         Self {
             task: path.task.clone(),
             patches: patches.len(),

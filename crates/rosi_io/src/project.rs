@@ -106,6 +106,26 @@ struct FileWorkpiece {
     /// Never spray these CAD faces.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     skip_cad_faces: Vec<u32>,
+    /// Uniform scale of the part (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    scale: Option<f64>,
+    /// Paint the sheets of these CAD faces from their other side.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    flip_cad_faces: Vec<u32>,
+    /// Borders between these pairs of CAD faces are feature edges.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    feature_borders: Vec<[u32; 2]>,
+    /// Borders between these pairs of CAD faces are not feature edges.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    smooth_borders: Vec<[u32; 2]>,
+}
+
+/// Pairs with the smaller id first, sorted, without repeats.
+fn sorted_pairs(v: Vec<[u32; 2]>) -> Vec<[u32; 2]> {
+    let mut v: Vec<[u32; 2]> = v.into_iter().map(|[a, b]| [a.min(b), a.max(b)]).collect();
+    v.sort_unstable();
+    v.dedup();
+    v
 }
 
 fn auto() -> String {
@@ -283,6 +303,12 @@ impl FileProject {
         let w = self.workpiece;
         let (only_cad_faces, skip_cad_faces) =
             (w.only_cad_faces.map(sorted), sorted(w.skip_cad_faces));
+        let edits = rosi_cell::MeshEdits {
+            scale: w.scale.unwrap_or(1.0),
+            flip_cad_faces: sorted(w.flip_cad_faces),
+            feature_borders: sorted_pairs(w.feature_borders),
+            smooth_borders: sorted_pairs(w.smooth_borders),
+        };
         let source = match (w.shape, w.file) {
             (Some(shape), None) => {
                 if w.units.is_some() {
@@ -427,6 +453,7 @@ impl FileProject {
                 placement,
                 only_cad_faces,
                 skip_cad_faces,
+                edits,
             },
             tasks,
             prepare: PrepareSettings {
@@ -464,6 +491,10 @@ impl FileProject {
                 pose,
                 only_cad_faces: p.workpiece.only_cad_faces.clone().map(sorted),
                 skip_cad_faces: sorted(p.workpiece.skip_cad_faces.clone()),
+                scale: (p.workpiece.edits.scale != 1.0).then_some(p.workpiece.edits.scale),
+                flip_cad_faces: sorted(p.workpiece.edits.flip_cad_faces.clone()),
+                feature_borders: sorted_pairs(p.workpiece.edits.feature_borders.clone()),
+                smooth_borders: sorted_pairs(p.workpiece.edits.smooth_borders.clone()),
             },
             holder: FileHolder {
                 name: p.holder.name.clone(),

@@ -349,14 +349,16 @@ pub fn plan(
         reproducible: opts.reproducible,
     };
 
+    let edits = &project.workpiece.edits;
     let loaded = timer.run(Stage::Load, || {
-        let l = load_workpiece(&project.workpiece.source, opts, &mut warnings)?;
+        let mut l = load_workpiece(&project.workpiece.source, opts, &mut warnings)?;
         if l.mesh.is_empty() {
             return Err(JobError::Input(format!(
                 "{}: the workpiece has no triangles",
                 l.description
             )));
         }
+        scale_part(&mut l.mesh, edits);
         Ok((l, StageStatus::Done))
     })?;
     let input_stats = MeshStats::compute(&loaded.mesh);
@@ -381,6 +383,7 @@ pub fn plan(
             loaded.description
         )));
     }
+    flip_sheets(&mut mesh, edits, &mut warnings);
     let remesh_report = timer.run(Stage::Remesh, || {
         if !project.prepare.remesh {
             return Ok((
@@ -395,6 +398,7 @@ pub fn plan(
         mesh = m;
         Ok((Some(r), StageStatus::Done))
     })?;
+    set_cad_borders(&mut mesh, edits, &mut warnings);
     let prepared_stats = MeshStats::compute(&mesh);
 
     let wobj = timer.run(Stage::Place, || {
@@ -730,6 +734,86 @@ fn write_outputs(
     rosi_io::mesh::write_atomic(&p, |w| w.write_all(html.as_bytes())).map_err(io_err(&p))?;
     files.push(p);
     Ok(files)
+}
+
+/// The project's `scale` on the loaded mesh (the first of the three mesh edits; every caller
+/// that prepares a part as [`plan`] does applies all three, so that saved paths match).
+pub fn scale_part(mesh: &mut TriMesh, edits: &rosi_cell::MeshEdits) {
+    if edits.scale != 1.0 {
+        mesh.scale(edits.scale);
+    }
+}
+
+/// The project's `flip_cad_faces` on the repaired mesh: their open sheets are painted from the
+/// other side.
+pub fn flip_sheets(mesh: &mut TriMesh, edits: &rosi_cell::MeshEdits, warnings: &mut Warnings) {
+    if edits.flip_cad_faces.is_empty() {
+        return;
+    }
+    let ids: Vec<rosi_core::CadFaceId> = edits
+        .flip_cad_faces
+        .iter()
+        .map(|&i| rosi_core::CadFaceId(i))
+        .collect();
+    match rosi_core::mesh::edits::flip_sheets(mesh, &ids) {
+        None => warnings.push(
+            "prepare",
+            "no-cad-faces",
+            "the mesh carries no CAD face ids; flip_cad_faces is ignored",
+        ),
+        Some(r) if r.closed_kept > 0 => warnings.push(
+            "prepare",
+            "flip-closed-shell",
+            format!(
+                "flip_cad_faces: {} closed shell(s) kept as they are (a closed shell is painted \
+                 from outside); {} open sheet(s) flipped",
+                r.closed_kept, r.flipped_sheets
+            ),
+        ),
+        Some(_) => {}
+    }
+}
+
+/// The project's `feature_borders` and `smooth_borders` on the prepared mesh (after remeshing,
+/// which keeps every CAD face border as a feature line).
+pub fn set_cad_borders(mesh: &mut TriMesh, edits: &rosi_cell::MeshEdits, warnings: &mut Warnings) {
+    let pairs = edits
+        .feature_borders
+        .iter()
+        .map(|p| (p, true))
+        .chain(edits.smooth_borders.iter().map(|p| (p, false)));
+    for (&[a, b], feature) in pairs {
+        let (ca, cb) = (rosi_core::CadFaceId(a), rosi_core::CadFaceId(b));
+        match rosi_core::mesh::edits::set_cad_border(mesh, ca, cb, feature) {
+            None => {
+                warnings.push(
+                    "prepare",
+                    "no-cad-faces",
+                    "the mesh carries no CAD face ids; feature_borders and smooth_borders are \
+                     ignored",
+                );
+                return;
+            }
+            Some(0) if !has_border(mesh, ca, cb) => warnings.push(
+                "prepare",
+                "no-such-border",
+                format!("CAD faces {a} and {b} do not meet: no border to mark or clear"),
+            ),
+            Some(_) => {}
+        }
+    }
+}
+
+/// Whether some edge of `mesh` lies between faces of the CAD faces `a` and `b`.
+fn has_border(mesh: &TriMesh, a: rosi_core::CadFaceId, b: rosi_core::CadFaceId) -> bool {
+    let Some(cad) = mesh.cad_faces() else {
+        return false;
+    };
+    let topo = rosi_core::mesh::Topology::build(mesh);
+    (0..topo.edge_count()).any(|e| {
+        let fs = topo.edge_faces(rosi_core::EdgeId::from_idx(e));
+        fs.iter().any(|f| cad[f.idx()] == a) && fs.iter().any(|f| cad[f.idx()] == b)
+    })
 }
 
 /// The table normal and the height of the table top along it (world frame).

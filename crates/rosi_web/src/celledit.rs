@@ -91,6 +91,8 @@ pub struct CellEditView {
     pub only_cad_faces: Option<Vec<u32>>,
     /// Never spray these CAD faces.
     pub skip_cad_faces: Vec<u32>,
+    /// The mesh edits: scale, sheets painted from the other side, borders marked or cleared.
+    pub edits: rosi_cell::MeshEdits,
 }
 
 /// A robot's model and tool.
@@ -152,6 +154,7 @@ pub(crate) fn cell_edit_view(p: &Project) -> CellEditView {
         tools: tool_choices().into_iter().map(|t| t.name).collect(),
         only_cad_faces: p.workpiece.only_cad_faces.clone(),
         skip_cad_faces: p.workpiece.skip_cad_faces.clone(),
+        edits: p.workpiece.edits.clone(),
     }
 }
 
@@ -197,7 +200,7 @@ pub(crate) async fn put_robot(
     save_project(&s, project, &what).await
 }
 
-/// A change of the CAD faces to spray; absent fields stay as they are.
+/// A change of the CAD faces to spray and of the mesh edits; absent fields stay as they are.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PaintChange {
@@ -207,6 +210,18 @@ pub struct PaintChange {
     /// Never spray these CAD faces.
     #[serde(default)]
     pub skip_cad_faces: Option<Vec<u32>>,
+    /// Uniform scale of the part ([`rosi_cell::MeshEdits::scale`]).
+    #[serde(default)]
+    pub scale: Option<f64>,
+    /// Paint the sheets of these CAD faces from their other side.
+    #[serde(default)]
+    pub flip_cad_faces: Option<Vec<u32>>,
+    /// Borders between these pairs of CAD faces are feature edges.
+    #[serde(default)]
+    pub feature_borders: Option<Vec<[u32; 2]>>,
+    /// Borders between these pairs of CAD faces are not feature edges.
+    #[serde(default)]
+    pub smooth_borders: Option<Vec<[u32; 2]>>,
 }
 
 /// A field that is present (`Some`), possibly `null` (`Some(None)`); absent fields stay `None`
@@ -215,8 +230,8 @@ fn present<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Option<Vec<u
     Option::<Vec<u32>>::deserialize(d).map(Some)
 }
 
-/// `PUT /api/project/paint` with a JSON [`PaintChange`]: the CAD faces to spray (they take
-/// effect when the folder is planned again).
+/// `PUT /api/project/paint` with a JSON [`PaintChange`]: the CAD faces to spray and the mesh
+/// edits (they take effect when the folder is planned again).
 pub(crate) async fn put_paint(
     State(s): State<AppState>,
     headers: HeaderMap,
@@ -237,6 +252,25 @@ pub(crate) async fn put_paint(
     }
     if let Some(skip) = change.skip_cad_faces {
         project.workpiece.skip_cad_faces = sorted(skip);
+    }
+    let edits = &mut project.workpiece.edits;
+    if let Some(scale) = change.scale {
+        edits.scale = scale;
+    }
+    if let Some(flip) = change.flip_cad_faces {
+        edits.flip_cad_faces = sorted(flip);
+    }
+    let pairs = |v: Vec<[u32; 2]>| {
+        let mut v: Vec<[u32; 2]> = v.into_iter().map(|[a, b]| [a.min(b), a.max(b)]).collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    if let Some(b) = change.feature_borders {
+        edits.feature_borders = pairs(b);
+    }
+    if let Some(b) = change.smooth_borders {
+        edits.smooth_borders = pairs(b);
     }
     save_project(&s, project, "paint selection").await
 }

@@ -179,3 +179,73 @@ fn plan_from_saved_paths_checks_workpiece_and_placement() {
         .expect_code(2);
     assert!(r.stderr.contains("bad.json:3:"), "{}", r.stderr);
 }
+
+/// The project's mesh edits reach the paths: a cube at half scale paints a quarter of the
+/// area; a hood painted from its other side faces the table and gets no patch; a border
+/// between CAD faces that do not meet (the cube's −x and +x sides) is warned about.
+#[test]
+fn mesh_edits_scale_the_part_and_flip_a_sheet() {
+    let t = TestDir::new();
+    t.run(&["new", "p.toml"]).expect_code(0);
+    let base = String::from_utf8(t.read("p.toml")).unwrap();
+    let with = |shape: &str, extra: &str| {
+        base.replacen(
+            "shape = \"demonstrator\"",
+            &format!("shape = \"{shape}\""),
+            1,
+        )
+        .replacen(
+            "triangles = 20000",
+            &format!("triangles = 2000\n{extra}"),
+            1,
+        )
+    };
+    let painted = |r: &crate::util::Run| -> f64 {
+        let line = r
+            .stdout
+            .lines()
+            .find(|l| l.starts_with("segmentation:"))
+            .unwrap();
+        line.split(" patches, ")
+            .nth(1)
+            .unwrap()
+            .split(" cm²")
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    std::fs::write(t.join("cube.toml"), with("cube", "")).unwrap();
+    let full = t
+        .run(&["paths", "--project", "cube.toml", "--out", "a"])
+        .expect_code(0);
+    std::fs::write(t.join("half.toml"), with("cube", "scale = 0.5")).unwrap();
+    let half = t
+        .run(&["paths", "--project", "half.toml", "--out", "b"])
+        .expect_code(0);
+    assert!((painted(&full) - 2000.0).abs() < 1.0, "{}", full.stdout);
+    assert!((painted(&half) - 500.0).abs() < 1.0, "{}", half.stdout);
+    std::fs::write(t.join("hood.toml"), with("hood", "flip_cad_faces = [0]")).unwrap();
+    let flipped = t
+        .run(&["paths", "--project", "hood.toml", "--out", "c"])
+        .expect_code(0);
+    assert!(
+        flipped.stdout.contains("segmentation: 0 patches"),
+        "{}",
+        flipped.stdout
+    );
+    std::fs::write(
+        t.join("far.toml"),
+        with("cube", "feature_borders = [[0, 1]]"),
+    )
+    .unwrap();
+    let far = t
+        .run(&["paths", "--project", "far.toml", "--out", "d"])
+        .expect_code(0);
+    assert!(
+        far.stderr.contains("do not meet") || far.stdout.contains("do not meet"),
+        "{}\n{}",
+        far.stdout,
+        far.stderr
+    );
+}

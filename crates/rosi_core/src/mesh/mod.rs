@@ -7,6 +7,7 @@
 //! - [`repair`]: welding, degenerate and duplicate face removal, consistent orientation.
 //! - [`MeshStats`]: counts, area, box, valence and triangle quality.
 
+pub mod edits;
 mod error;
 pub mod repair;
 mod stats;

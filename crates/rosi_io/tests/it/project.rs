@@ -41,6 +41,43 @@ fn cad_face_selections_round_trip_sorted_and_once() {
 }
 
 #[test]
+fn mesh_edits_round_trip_normalised_and_are_absent_by_default() {
+    let mut p = Project::default();
+    p.workpiece.edits = rosi_cell::MeshEdits {
+        scale: 25.4,
+        flip_cad_faces: vec![4, 1, 4],
+        feature_borders: vec![[5, 2], [2, 5]],
+        smooth_borders: vec![[1, 3]],
+    };
+    let text = to_toml_string(&p);
+    for line in [
+        "scale = 25.4",
+        "flip_cad_faces = [1, 4]",
+        "feature_borders = [[2, 5]]",
+        "smooth_borders = [[1, 3]]",
+    ] {
+        assert!(text.contains(line), "{line} in {text}");
+    }
+    let back = from_toml_str(&text, None).unwrap();
+    assert_eq!(back.workpiece.edits.scale, 25.4);
+    assert_eq!(back.workpiece.edits.flip_cad_faces, vec![1, 4]);
+    assert_eq!(back.workpiece.edits.feature_borders, vec![[2, 5]]);
+    assert_eq!(back.workpiece.edits.smooth_borders, vec![[1, 3]]);
+    let plain = to_toml_string(&Project::default());
+    for key in [
+        "scale",
+        "flip_cad_faces",
+        "feature_borders",
+        "smooth_borders",
+    ] {
+        assert!(!plain.contains(key), "{key} in the default file");
+    }
+    let bad = text.replacen("scale = 25.4", "scale = 0.0", 1);
+    let msg = from_toml_str(&bad, None).unwrap_err().to_string();
+    assert!(msg.contains("workpiece.scale"), "{msg}");
+}
+
+#[test]
 fn default_file_uses_millimetres_and_degrees() {
     let text = to_toml_string(&Project::default());
     assert!(text.contains("version = 1"), "{text}");

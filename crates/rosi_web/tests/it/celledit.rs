@@ -457,3 +457,65 @@ async fn a_file_already_in_the_folder_becomes_the_workpiece_and_paths_out_are_re
         other => panic!("not a file workpiece: {other:?}"),
     }
 }
+
+#[tokio::test]
+async fn mesh_edits_are_saved_normalised_and_bad_ones_refused() {
+    let f = Folder::planned();
+    let r = f.router();
+    let put = |body: &'static str| {
+        let r = r.clone();
+        async move {
+            send(
+                &r,
+                Method::PUT,
+                "/api/project/paint",
+                &[("host", HOST), JSON],
+                Body::from(body),
+            )
+            .await
+        }
+    };
+    let a = put(r#"{"scale": 0.5, "flip_cad_faces": [3, 1, 3], "feature_borders": [[3, 1], [1, 3]], "smooth_borders": [[2, 4]]}"#).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    assert_eq!(
+        a.json()["cell"]["edits"]["flip_cad_faces"],
+        serde_json::json!([1, 3])
+    );
+    let saved = rosi_io::project::load(&f.path().join("project.toml")).unwrap();
+    let e = &saved.workpiece.edits;
+    assert_eq!(e.scale, 0.5);
+    assert_eq!(e.flip_cad_faces, vec![1, 3]);
+    assert_eq!(e.feature_borders, vec![[1, 3]]);
+    assert_eq!(e.smooth_borders, vec![[2, 4]]);
+    let text = std::fs::read_to_string(f.path().join("project.toml")).unwrap();
+    assert!(text.contains("scale = 0.5"), "{text}");
+    let before = std::fs::read(f.path().join("project.toml")).unwrap();
+    for (body, needle) in [
+        (r#"{"scale": 0}"#, "workpiece.scale"),
+        (r#"{"scale": -2}"#, "must be a finite number > 0"),
+        (r#"{"feature_borders": [[2, 2]]}"#, "is no border"),
+        (r#"{"flip_cad_faces": "all"}"#, "expected a sequence"),
+    ] {
+        let a = put(body).await;
+        assert!(a.status.is_client_error(), "{body}: {}", a.text());
+        assert!(a.error().contains(needle), "{body}: {}", a.error());
+    }
+    assert_eq!(
+        std::fs::read(f.path().join("project.toml")).unwrap(),
+        before
+    );
+    // Back to no edits: the project file has no edit keys left.
+    let a =
+        put(r#"{"scale": 1, "flip_cad_faces": [], "feature_borders": [], "smooth_borders": []}"#)
+            .await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let text = std::fs::read_to_string(f.path().join("project.toml")).unwrap();
+    for key in [
+        "scale",
+        "flip_cad_faces",
+        "feature_borders",
+        "smooth_borders",
+    ] {
+        assert!(!text.contains(key), "{key} left in {text}");
+    }
+}
