@@ -465,6 +465,7 @@ function buildSettings(): void {
     form.append(fs);
   }
   $<HTMLButtonElement>('plan').disabled = !p.editable;
+  $<HTMLButtonElement>('check').disabled = !p.editable;
 }
 
 const POSE_FIELDS = ['x', 'y', 'z', 'rx', 'ry', 'rz'] as const;
@@ -1068,6 +1069,7 @@ function onJobEvent(e: JobEvent): void {
     prog.value = 0;
     $('job-state').textContent = 'running';
     $<HTMLButtonElement>('plan').disabled = true;
+    $<HTMLButtonElement>('check').disabled = true;
   } else if (e.kind === 'stage_finished') {
     prog.value = Math.min(prog.value + 1, prog.max);
     $('job-state').textContent = `running: ${e.stage} ${e.status}`;
@@ -1077,6 +1079,7 @@ function onJobEvent(e: JobEvent): void {
     prog.value = prog.max;
     $('job-state').textContent = e.kind === 'job_done' ? `done (job ${e.job})` : `failed (job ${e.job})`;
     $<HTMLButtonElement>('plan').disabled = !(state.project?.editable ?? false);
+    $<HTMLButtonElement>('check').disabled = !(state.project?.editable ?? false);
     if (e.kind === 'job_done') loadAll().catch((err) => status(`reload failed: ${err}`));
   }
 }
@@ -1092,13 +1095,15 @@ async function connectEvents(): Promise<void> {
   es.addEventListener('job', (m) => onJobEvent(JSON.parse((m as MessageEvent).data)));
 }
 
-$('plan').addEventListener('click', async () => {
-  try {
-    await sendJson('POST', '/api/plan');
-  } catch (e) {
-    logLine((e as Error).message);
-  }
-});
+for (const [id, url] of [['plan', '/api/plan'], ['check', '/api/plan?check=true']]) {
+  $(id).addEventListener('click', async () => {
+    try {
+      await sendJson('POST', url);
+    } catch (e) {
+      logLine((e as Error).message);
+    }
+  });
+}
 
 $('fit').addEventListener('click', () => scene.fitView());
 $('display-mode').addEventListener('change', (e) => scene.setDisplayMode((e.target as HTMLSelectElement).value as DisplayMode));

@@ -221,6 +221,14 @@ try {
   await page.waitForFunction(() => document.body.dataset.ready === 'true');
   await settle(page);
   await page.screenshot({ path: path.join(artifacts, 'after-plan.png') });
+  // A check only: the answer in the log, nothing written.
+  const reportBefore = await page.evaluate(() => fetch('/api/report').then((r) => r.text()));
+  await page.click('#check');
+  await page.waitForFunction(() => /checked: /.test(document.getElementById('log').textContent), null, { timeout: 600000 });
+  const answer = (await page.textContent('#log')).split('\n').find((l) => l.startsWith('checked: '));
+  const reportAfter = await page.evaluate(() => fetch('/api/report').then((r) => r.text()));
+  check(answer?.startsWith('checked: feasible') && reportAfter === reportBefore, `check from the page: "${answer}", report unchanged`);
+  await page.waitForFunction(() => document.body.dataset.ready === 'true' && !document.getElementById('plan').disabled);
 
   // ---- edit the cell: the workpiece's pose, then a new workpiece file
   await page.uncheck('[data-testid="pose-auto-workpiece"]');

@@ -1,7 +1,8 @@
 //! Planning from the page: one job at a time per served folder.
 //!
 //! `POST /api/plan` plans the folder's `project.toml` into the folder itself (the same job as
-//! `rosi3d plan --project`, through [`rosi_job::plan`]) on a worker thread; a second request
+//! `rosi3d plan --project`, through [`rosi_job::plan`]; with `?check=true` only the feasibility
+//! check of `rosi3d check`, writing nothing) on a worker thread; a second request
 //! while one runs gets 409. `GET /api/job` answers the job's state with its whole event log,
 //! `GET /api/events` streams the events as server-sent events (`event: job`, JSON data).
 
@@ -214,6 +215,23 @@ fn run_job(jobs: &Jobs, root: &Path, opts: &PlanOptions) {
                     ..event(seq, job, format!("warning: [{}] {}", w.stage, w.message))
                 });
             }
+            if opts.check_only {
+                let feas = outcome.report.feasibility.unwrap_or_default();
+                for l in feas.lines() {
+                    jobs.push(|seq, job| event(seq, job, format!("reason: {l}")));
+                }
+                let answer = if feas.feasible {
+                    "checked: feasible, every paintable region can be sprayed and dried in this cell"
+                        .to_owned()
+                } else {
+                    format!(
+                        "checked: not feasible ({} reasons above)",
+                        feas.lines().len()
+                    )
+                };
+                jobs.end(true, answer);
+                return;
+            }
             let missing = outcome.report.missing_stages.len();
             jobs.end(
                 true,
@@ -235,7 +253,12 @@ fn run_job(jobs: &Jobs, root: &Path, opts: &PlanOptions) {
 /// Start a job for `root` unless one runs; the job id, or `None` when busy.
 pub(crate) fn start(jobs: &Arc<Jobs>, root: PathBuf, opts: PlanOptions) -> Option<u64> {
     let id = jobs.begin()?;
-    jobs.push(|seq, job| event(seq, job, format!("job {job}: planning {}", root.display())));
+    let verb = if opts.check_only {
+        "checking"
+    } else {
+        "planning"
+    };
+    jobs.push(|seq, job| event(seq, job, format!("job {job}: {verb} {}", root.display())));
     let jobs = Arc::clone(jobs);
     let spawned = std::thread::Builder::new()
         .name(format!("rosi-plan-{id}"))
@@ -259,15 +282,28 @@ pub(crate) fn start(jobs: &Arc<Jobs>, root: PathBuf, opts: PlanOptions) -> Optio
     Some(id)
 }
 
-/// `POST /api/plan`: 202 with `{"job": id}`, 409 while a job runs.
-pub(crate) async fn post_plan(State(s): State<AppState>) -> Response {
+/// Query of [`post_plan`].
+#[derive(Debug, Default, Deserialize)]
+pub(crate) struct PlanQuery {
+    /// Only check whether the part can be processed (`rosi3d check`): nothing is written, the
+    /// log ends with the answer and its reasons.
+    #[serde(default)]
+    check: bool,
+}
+
+/// `POST /api/plan[?check=true]`: 202 with `{"job": id}`, 409 while a job runs.
+pub(crate) async fn post_plan(State(s): State<AppState>, Query(q): Query<PlanQuery>) -> Response {
     if s.read_only {
         return error_response(
             StatusCode::FORBIDDEN,
             "the server runs read-only (--read-only): planning is switched off",
         );
     }
-    match start(&s.jobs, s.root.clone(), s.plan.clone()) {
+    let opts = PlanOptions {
+        check_only: q.check,
+        ..s.plan.clone()
+    };
+    match start(&s.jobs, s.root.clone(), opts) {
         Some(id) => no_store(
             (
                 StatusCode::ACCEPTED,

@@ -108,3 +108,41 @@ async fn events_stream_replays_the_log_as_server_sent_events() {
     assert!(text.contains("\"kind\":\"job_started\""), "{text}");
     assert!(text.contains("\"kind\":\"stage_started\""), "{text}");
 }
+
+/// `?check=true` runs the feasibility check of `rosi3d check`: the log ends with the answer,
+/// and nothing in the folder is written.
+#[tokio::test]
+async fn a_check_answers_in_the_log_and_writes_nothing() {
+    let f = Folder::planned();
+    let r = f.router();
+    let report = f.path().join("report.json");
+    std::fs::write(&report, "{\"kept\": true}").unwrap();
+    let a = send(
+        &r,
+        Method::POST,
+        "/api/plan?check=true",
+        &[("host", HOST)],
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.text());
+    let t0 = Instant::now();
+    let state = loop {
+        let s = get(&r, "/api/job").await.json();
+        if s["running"] == false {
+            break s;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(300), "job still running");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    assert_eq!(state["state"], "done", "{state}");
+    let events = state["events"].as_array().unwrap();
+    let first = events[0]["message"].as_str().unwrap();
+    assert!(first.contains("checking"), "{first}");
+    let last = events.last().unwrap()["message"].as_str().unwrap();
+    assert!(last.starts_with("checked: "), "{last}");
+    assert_eq!(
+        std::fs::read_to_string(&report).unwrap(),
+        "{\"kept\": true}"
+    );
+}
