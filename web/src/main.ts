@@ -116,6 +116,11 @@ async function loadFolderLayers(): Promise<void> {
   markSkipped();
   const range = scene.setCoating(coating);
   drawColourBar(range);
+  // Under-coated: below the coverage threshold of the report's film figures.
+  const threshold = state.report?.coating?.find((c: any) => c?.film)?.film?.coverage_threshold_um;
+  scene.setUnderCoated(coating && Number.isFinite(threshold)
+    ? Uint8Array.from(coating, (v) => (Number.isFinite(v) && v < threshold ? 1 : 0))
+    : null);
   // Paths from path files (world frame), else from the programs' targets (below, with motion).
   const pg = scene.clearLayer('paths');
   const tg = scene.clearLayer('transitions');
@@ -344,7 +349,9 @@ function buildLayers(): void {
     cb.checked = l.group.visible;
     cb.disabled = !l.available;
     cb.addEventListener('change', () => scene.setLayerVisible(l.id, cb.checked));
-    label.append(cb, ` ${l.label}${l.available ? '' : ' (not in this folder)'}`);
+    // No under-coated region where there is a film: say so rather than "not in this folder".
+    const none = l.id === 'undercoat' && scene.layer('coating').available;
+    label.append(cb, ` ${l.label}${l.available ? '' : none ? ' (none)' : ' (not in this folder)'}`);
     box.append(label);
   }
 }

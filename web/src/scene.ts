@@ -165,6 +165,7 @@ export class CellScene {
   private pivot: THREE.Object3D | null = null;
   private marked: Uint8Array | null = null;
   private highlighted: Uint8Array | null = null;
+  private underCoated: Uint8Array | null = null;
   private normalsLines: THREE.LineSegments | null = null;
   private mode: DisplayMode = 'smooth';
   private baseColours: Float32Array | null = null;
@@ -213,6 +214,7 @@ export class CellScene {
       ['targets', 'targets'],
       ['trace', 'TCP trace'],
       ['coating', 'film thickness'],
+      ['undercoat', 'under-coated regions'],
     ] as const) {
       const group = new THREE.Group();
       group.name = `layer ${id}`;
@@ -399,7 +401,7 @@ export class CellScene {
 
   setLayerVisible(id: string, on: boolean): void {
     this.layer(id).group.visible = on;
-    if (id === 'patches' || id === 'coating') this.applyColours();
+    if (id === 'patches' || id === 'coating' || id === 'undercoat') this.applyColours();
     this.dirty = true;
   }
 
@@ -538,6 +540,14 @@ export class CellScene {
     return { min, max };
   }
 
+  /** Triangles whose film is below the coverage threshold, drawn magenta over the colouring
+   * while the under-coated layer is shown (`null` or none: the layer has nothing). */
+  setUnderCoated(mask: Uint8Array | null): void {
+    this.underCoated = mask;
+    this.layer('undercoat').available = mask !== null && mask.some((v) => v !== 0);
+    this.applyColours();
+  }
+
   /** Workpiece colours: film thickness over patches over plain grey, as the layers say. */
   applyColours(): void {
     const m = this.workpiece;
@@ -549,6 +559,7 @@ export class CellScene {
     const c = new THREE.Color();
     const coatOn = this.faceValue && this.layer('coating').group.visible;
     const patchOn = this.facePatch && this.layer('patches').group.visible;
+    const underOn = this.layer('undercoat').group.visible;
     for (let t = 0; t < tris; t++) {
       let have = false;
       if (coatOn && this.faceValue && t < this.faceValue.values.length) {
@@ -559,6 +570,10 @@ export class CellScene {
         const p = this.facePatch[t];
         if (p >= 0) c.setHSL(((p * 0.618034) % 1 + 1) % 1, 0.65, 0.55);
         else c.setRGB(0.35, 0.35, 0.35);
+        have = true;
+      }
+      if (underOn && this.underCoated && this.underCoated[t]) {
+        c.setRGB(0.85, 0.0, 0.85);
         have = true;
       }
       if (this.marked && this.marked[t]) {

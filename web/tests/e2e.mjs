@@ -139,6 +139,15 @@ try {
   log('layers with data:', available.join(', '));
   // faces.json: patches and film per triangle.
   check(available.includes('patches') && available.includes('coating'), `patch and film layers have data (${available.join(', ')})`);
+  // Under-coated regions: none on the demonstrator (the layer says so); drawn magenta when
+  // there are some (half the triangles marked here by hand, then cleared).
+  const underLabel = await page.textContent('[data-testid="layer-undercoat"]');
+  const beforeUnder = await canvasStats(page);
+  await page.evaluate(() => window.rosi.scene.setUnderCoated(Uint8Array.from({ length: window.rosi.scene.triangles }, (_, i) => (i % 2))));
+  await settle(page);
+  const withUnder = await canvasStats(page);
+  await page.evaluate(() => window.rosi.scene.setUnderCoated(null));
+  check(underLabel.includes('(none)') && withUnder.hash !== beforeUnder.hash, `under-coated layer: "${underLabel.trim()}", drawn when there are regions`);
   // Feasibility: the demonstrator is feasible; a reason's region lights up on the part (the
   // page's highlighter, driven with patch 0 here since the demo has no reason to click).
   check((await page.textContent('[data-testid="feasible"]')).startsWith('feasible'), 'the report says the demonstrator is feasible');
