@@ -236,18 +236,26 @@ impl EditMesh {
         t * t
     }
 
-    /// All edges of live faces, sorted by key.
+    /// All edges of live faces, each once: in face order, every edge listed by the
+    /// smallest-numbered live face on it (sorting all edges to drop repeats took a quarter of
+    /// the remeshing time at 1M triangles: the split passes list them again and again).
     fn edges(&self) -> Vec<u64> {
-        let mut e: Vec<u64> = self
-            .faces
-            .par_iter()
-            .zip(self.face_alive.par_iter())
-            .filter(|(_, alive)| **alive)
-            .flat_map_iter(|(t, _)| (0..3).map(move |i| key(t[i], t[(i + 1) % 3])))
-            .collect();
-        e.par_sort_unstable();
-        e.dedup();
-        e
+        (0..self.faces.len())
+            .into_par_iter()
+            .filter(|&f| self.face_alive[f])
+            .flat_map_iter(|f| {
+                let t = self.faces[f];
+                (0..3).filter_map(move |i| {
+                    let (a, b) = (t[i], t[(i + 1) % 3]);
+                    #[expect(clippy::cast_possible_truncation, reason = "face ids fit in u32")]
+                    let me = f as u32;
+                    let owner = !self.vf[a as usize]
+                        .iter()
+                        .any(|&g| g < me && self.faces[g as usize].contains(&b));
+                    owner.then(|| key(a, b))
+                })
+            })
+            .collect()
     }
 
     /// Up to two faces on edge ab and how many there are in all.
@@ -597,7 +605,11 @@ impl EditMesh {
     /// Flip edges where that brings the valences of the four vertices closer to their targets.
     pub(crate) fn flip_edges(&mut self) -> usize {
         let mut count = 0;
-        for k in self.edges() {
+        // In key order: the sweep order matters for the result (face order gave a median
+        // quality of 0.86 instead of 0.9 on a UV sphere).
+        let mut edges = self.edges();
+        edges.par_sort_unstable();
+        for k in edges {
             let (a, b) = unkey(k);
             if self.try_flip(a, b) {
                 count += 1;
