@@ -56,7 +56,13 @@ pub(crate) struct Projector {
     seg_bvh: Bvh,
     /// Target edge length per input vertex (interpolated at projected points).
     sizes: Vec<f64>,
+    /// The input triangles at each input vertex: `vtris[voff[v]..voff[v + 1]]`.
+    voff: Vec<u32>,
+    vtris: Vec<u32>,
 }
+
+/// Steps of the local walk of [`Projector::onto_region_near`] before it gives up.
+const WALK_STEPS: usize = 8;
 
 impl Projector {
     pub(crate) fn new(
@@ -78,7 +84,29 @@ impl Projector {
             .iter()
             .map(|(a, b, _)| bounds(&[pos[*a as usize], pos[*b as usize]]))
             .collect();
+        let mut voff = vec![0u32; pos.len() + 1];
+        for t in tris {
+            for &v in t {
+                voff[v as usize + 1] += 1;
+            }
+        }
+        for i in 0..pos.len() {
+            voff[i + 1] += voff[i];
+        }
+        let mut fill = voff.clone();
+        let mut vtris = vec![0u32; voff[pos.len()] as usize];
+        for (i, t) in tris.iter().enumerate() {
+            for &v in t {
+                #[expect(clippy::cast_possible_truncation, reason = "face ids fit in u32")]
+                {
+                    vtris[fill[v as usize] as usize] = i as u32;
+                }
+                fill[v as usize] += 1;
+            }
+        }
         Self {
+            voff,
+            vtris,
             pos: pos.to_vec(),
             tris: tris.to_vec(),
             tri_region: analysis.face_region.clone(),
@@ -89,25 +117,77 @@ impl Projector {
         }
     }
 
-    /// The closest point to `p` on the input faces of `region` and the target edge length
-    /// there (`None` if the region has no faces).
-    pub(crate) fn onto_region(&self, p: &Point3, region: u32) -> Option<(Point3, f64)> {
+    /// The closest point to `p` on input triangle `i` and its squared distance.
+    fn on_tri(&self, p: &Point3, i: u32) -> (f64, Point3) {
+        let [a, b, c] = self.tris[i as usize].map(|v| &self.pos[v as usize]);
+        let q = closest_on_triangle(p, a, b, c);
+        ((q - p).norm_squared(), q)
+    }
+
+    /// The answer for the point `q` found on input triangle `i`: `q`, the target edge length
+    /// there and `i`.
+    fn found(&self, i: u32, q: Point3) -> (Point3, f64, u32) {
+        let t = self.tris[i as usize];
+        let [a, b, c] = t.map(|v| self.pos[v as usize]);
+        let w = barycentric(&q, &a, &b, &c);
+        let s = t.map(|v| self.sizes[v as usize]);
+        (q, w[0] * s[0] + w[1] * s[1] + w[2] * s[2], i)
+    }
+
+    /// The closest point to `p` on the input faces of `region`, the target edge length there
+    /// and the input face it lies on (`None` if the region has no faces).
+    pub(crate) fn onto_region(&self, p: &Point3, region: u32) -> Option<(Point3, f64, u32)> {
         self.tri_bvh
             .closest(p, |i| {
-                if self.tri_region[i as usize] != region {
-                    return None;
+                (self.tri_region[i as usize] == region).then(|| self.on_tri(p, i))
+            })
+            .map(|(i, _, q)| self.found(i, q))
+    }
+
+    /// [`Projector::onto_region`] for a point that moved a little from input face `hint`: a
+    /// walk over the input faces sharing a vertex with the current one, to the nearest, until
+    /// the current face is the nearest of its neighbourhood and the point lies closer to it
+    /// than its longest edge; the tree search when the walk does not settle so (a smoothing
+    /// step moves a vertex by a fraction of an edge, so the walk takes a step or two where the
+    /// tree search opens every box around the point).
+    pub(crate) fn onto_region_near(
+        &self,
+        p: &Point3,
+        region: u32,
+        hint: u32,
+    ) -> Option<(Point3, f64, u32)> {
+        let mut cur = hint;
+        if (cur as usize) < self.tris.len() && self.tri_region[cur as usize] == region {
+            let (mut d2, mut q) = self.on_tri(p, cur);
+            for _ in 0..WALK_STEPS {
+                let mut next = (cur, d2, q);
+                for &v in &self.tris[cur as usize] {
+                    let (lo, hi) = (self.voff[v as usize], self.voff[v as usize + 1]);
+                    for &t in &self.vtris[lo as usize..hi as usize] {
+                        if t == cur || self.tri_region[t as usize] != region {
+                            continue;
+                        }
+                        let (dt, qt) = self.on_tri(p, t);
+                        if dt < next.1 || (dt == next.1 && t < next.0) {
+                            next = (t, dt, qt);
+                        }
+                    }
                 }
-                let [a, b, c] = self.tris[i as usize].map(|v| &self.pos[v as usize]);
-                let q = closest_on_triangle(p, a, b, c);
-                Some(((q - p).norm_squared(), q))
-            })
-            .map(|(i, _, q)| {
-                let t = self.tris[i as usize];
-                let [a, b, c] = t.map(|v| self.pos[v as usize]);
-                let w = barycentric(&q, &a, &b, &c);
-                let s = t.map(|v| self.sizes[v as usize]);
-                (q, w[0] * s[0] + w[1] * s[1] + w[2] * s[2])
-            })
+                if next.0 == cur {
+                    let [a, b, c] = self.tris[cur as usize].map(|v| self.pos[v as usize]);
+                    let e2 = (b - a)
+                        .norm_squared()
+                        .max((c - b).norm_squared())
+                        .max((a - c).norm_squared());
+                    if d2 <= e2 {
+                        return Some(self.found(cur, q));
+                    }
+                    break;
+                }
+                (cur, d2, q) = next;
+            }
+        }
+        self.onto_region(p, region)
     }
 
     /// The closest point to `p` on the input feature line `chain` and the target edge length
@@ -150,6 +230,9 @@ impl Projector {
     }
 }
 
+/// No projection hint for a vertex.
+const NO_HINT: u32 = u32::MAX;
+
 /// The working mesh.
 pub(crate) struct EditMesh {
     pub(crate) pos: Vec<Point3>,
@@ -157,6 +240,9 @@ pub(crate) struct EditMesh {
     pub(crate) face_alive: Vec<bool>,
     pub(crate) face_region: Vec<u32>,
     vf: Vec<Vec<u32>>,
+    /// Per vertex, the input face it was last projected onto ([`NO_HINT`]: none yet), where
+    /// the next projection starts.
+    vhint: Vec<u32>,
     kind: Vec<VertexKind>,
     vchain: Vec<Option<ChainId>>,
     vbound: Vec<bool>,
@@ -192,12 +278,18 @@ impl EditMesh {
             .iter()
             .map(|(k, fe)| (key(k.a.0, k.b.0), *fe))
             .collect();
+        // The working mesh starts as the input: a vertex lies on its own faces.
+        let vhint = vf
+            .iter()
+            .map(|fs| fs.first().copied().unwrap_or(NO_HINT))
+            .collect();
         Self {
             pos: pos.to_vec(),
             faces: tris.to_vec(),
             face_alive: vec![true; tris.len()],
             face_region: analysis.face_region.clone(),
             vf,
+            vhint,
             kind: analysis.kind.clone(),
             vchain: analysis.vchain.clone(),
             vbound: analysis.boundary.clone(),
@@ -694,10 +786,19 @@ impl EditMesh {
     /// Tangential smoothing (area-weighted centroid of the one-ring) followed by projection;
     /// steps that would flip a face are undone. Returns the number of vertices undone.
     pub(crate) fn smooth(&mut self, proj: Option<&Projector>) -> usize {
-        let (new_pos, new_len): (Vec<Point3>, Vec<f64>) = (0..self.pos.len())
+        // Vertices made by splits have no hint yet.
+        self.vhint.resize(self.pos.len(), NO_HINT);
+        let moved: Vec<(Point3, f64, u32)> = (0..self.pos.len())
             .into_par_iter()
             .map(|v| self.smoothed(v, proj))
-            .unzip();
+            .collect();
+        let mut new_pos = Vec::with_capacity(moved.len());
+        let mut new_len = Vec::with_capacity(moved.len());
+        for (v, (p, l, h)) in moved.into_iter().enumerate() {
+            new_pos.push(p);
+            new_len.push(l);
+            self.vhint[v] = h;
+        }
         let old = std::mem::replace(&mut self.pos, new_pos);
         let old_len = std::mem::replace(&mut self.vlen, new_len);
         let mut reverted = vec![false; old.len()];
@@ -738,9 +839,12 @@ impl EditMesh {
         n1n <= self.min_n2 || (n0n > self.min_n2 && n1.dot(&n0) <= 0.0)
     }
 
-    fn smoothed(&self, v: usize, proj: Option<&Projector>) -> (Point3, f64) {
+    /// The smoothed position of `v`, its target length and the input face it was projected
+    /// onto (its old hint when it did not move).
+    fn smoothed(&self, v: usize, proj: Option<&Projector>) -> (Point3, f64, u32) {
         let p = self.pos[v];
-        let keep = (p, self.vlen[v]);
+        let hint = self.vhint[v];
+        let keep = (p, self.vlen[v], hint);
         let fs = &self.vf[v];
         if fs.is_empty() {
             return keep;
@@ -772,14 +876,16 @@ impl EditMesh {
                 let (x, y) = (self.pos[nb[0] as usize], self.pos[nb[1] as usize]);
                 let mid = Point3::from((x.coords + y.coords) * 0.5);
                 match (proj, self.vchain[v]) {
-                    (Some(pr), Some(c)) => pr.onto_chain(&mid, c).unwrap_or(keep),
+                    (Some(pr), Some(c)) => pr
+                        .onto_chain(&mid, c)
+                        .map_or(keep, |(q, l)| (q, l, NO_HINT)),
                     _ => {
                         // Without projection only a straight line may be resampled.
                         let d = y - x;
                         let off = (p - x)
                             - d * ((p - x).dot(&d) / d.norm_squared().max(f64::MIN_POSITIVE));
                         if off.norm_squared() <= 1e-18 * d.norm_squared() {
-                            (mid, keep.1)
+                            (mid, keep.1, NO_HINT)
                         } else {
                             keep
                         }
@@ -806,13 +912,55 @@ impl EditMesh {
                 }
                 let u = c / area - p.coords;
                 let q = p + (u - n * n.dot(&u));
+                let region = self.face_region[fs[0] as usize];
                 match proj {
-                    Some(pr) => pr
-                        .onto_region(&q, self.face_region[fs[0] as usize])
-                        .unwrap_or(keep),
-                    None => (q, keep.1),
+                    Some(pr) if hint != NO_HINT => {
+                        pr.onto_region_near(&q, region, hint).unwrap_or(keep)
+                    }
+                    Some(pr) => pr.onto_region(&q, region).unwrap_or(keep),
+                    None => (q, keep.1, NO_HINT),
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "tests")]
+    use rosi_core::math::Vector3;
+    use rosi_shapes::{generate, ShapeKind, ShapeOptions};
+
+    use super::Projector;
+
+    /// The local walk from a face near the point finds what the tree search finds, for points
+    /// moved off the surface and along it by up to an edge length, on a curved part with
+    /// creases and several regions (the demonstrator).
+    #[test]
+    fn the_walk_from_a_nearby_face_agrees_with_the_tree_search() {
+        let mesh = generate(
+            ShapeKind::Demonstrator,
+            &ShapeOptions::default().with_target_triangles(3_000),
+        );
+        let analysis = crate::features::analyse(&mesh, 30f64.to_radians(), true);
+        let tris: Vec<[u32; 3]> = mesh.faces().iter().map(|f| f.map(|v| v.0)).collect();
+        let sizes = vec![0.01; mesh.vertex_count()];
+        let proj = Projector::new(mesh.positions(), &tris, &analysis, sizes);
+        let mut walked = 0;
+        for (i, t) in tris.iter().enumerate() {
+            let [a, b, c] = t.map(|v| mesh.positions()[v as usize]);
+            let n = (b - a).cross(&(c - a)).try_normalize(1e-300).unwrap();
+            let e = (b - a).norm();
+            // Off the face's corner towards its neighbours, and a little off the surface.
+            let p = a + (a - c) * 0.4 + n * (0.05 * e) + Vector3::new(1e-4, -2e-4, 0.0);
+            let region = analysis.face_region[i];
+            #[expect(clippy::cast_possible_truncation, reason = "test mesh")]
+            let near = proj.onto_region_near(&p, region, i as u32).unwrap();
+            let tree = proj.onto_region(&p, region).unwrap();
+            let (dn, dt) = ((near.0 - p).norm(), (tree.0 - p).norm());
+            assert!(dn <= dt + 1e-12, "face {i}: walk {dn} vs tree {dt}");
+            walked += usize::from(near.2 != i as u32);
+        }
+        assert!(walked > 100, "the walk left the hint face {walked} times");
     }
 }
