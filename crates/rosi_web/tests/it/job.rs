@@ -7,6 +7,19 @@ use axum::http::{Method, StatusCode};
 
 use crate::util::{get, send, Folder, HOST};
 
+/// The job state once the current job has ended (at most 5 minutes).
+async fn finished(r: &axum::Router) -> serde_json::Value {
+    let t0 = Instant::now();
+    loop {
+        let s = get(r, "/api/job").await.json();
+        if s["running"] == false {
+            return s;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(300), "job still running");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
 #[tokio::test]
 async fn a_plan_runs_with_progress_and_a_second_is_refused() {
     let f = Folder::planned();
@@ -37,15 +50,7 @@ async fn a_plan_runs_with_progress_and_a_second_is_refused() {
     } else {
         assert_eq!(b.status, StatusCode::ACCEPTED);
     }
-    let t0 = Instant::now();
-    let state = loop {
-        let s = get(&r, "/api/job").await.json();
-        if s["running"] == false {
-            break s;
-        }
-        assert!(t0.elapsed() < Duration::from_secs(300), "job still running");
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    };
+    let state = finished(&r).await;
     assert_eq!(state["state"], "done", "{state}");
     let events = state["events"].as_array().unwrap();
     let kinds: Vec<&str> = events.iter().map(|e| e["kind"].as_str().unwrap()).collect();
@@ -126,15 +131,7 @@ async fn a_check_answers_in_the_log_and_writes_nothing() {
     )
     .await;
     assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.text());
-    let t0 = Instant::now();
-    let state = loop {
-        let s = get(&r, "/api/job").await.json();
-        if s["running"] == false {
-            break s;
-        }
-        assert!(t0.elapsed() < Duration::from_secs(300), "job still running");
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    };
+    let state = finished(&r).await;
     assert_eq!(state["state"], "done", "{state}");
     let events = state["events"].as_array().unwrap();
     let first = events[0]["message"].as_str().unwrap();
