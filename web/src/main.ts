@@ -529,7 +529,6 @@ function showPlacement(): void {
 async function savePose(id: string, body: unknown): Promise<boolean> {
   try {
     state.project = await sendJson('PUT', `/api/project/pose/${id}`, body);
-    logLine(`pose of ${id} saved to project.toml (plan again to apply it)`);
     if (id === 'workpiece') showPlacement();
     else {
       // Robots and table are drawn from project.toml: draw them where they are now.
@@ -540,6 +539,7 @@ async function savePose(id: string, body: unknown): Promise<boolean> {
       }
     }
     buildCellEdit();
+    logLine(`pose of ${id} saved to project.toml (plan again to apply it)`);
     return true;
   } catch (e) {
     logLine(`pose of ${id}: ${(e as Error).message}`);
@@ -563,9 +563,9 @@ function markSkipped(): void {
 async function savePaint(change: PaintChange, what: string): Promise<void> {
   try {
     state.project = await sendJson('PUT', '/api/project/paint', change);
-    logLine(`${what} (saved to project.toml; plan again to apply it)`);
     buildCellEdit();
     markSkipped();
+    logLine(`${what} (saved to project.toml; plan again to apply it)`);
   } catch (e) {
     logLine(`paint selection: ${(e as Error).message}`);
   }
@@ -917,9 +917,10 @@ function buildCellEdit(): void {
     logLine(`workpiece: uploading ${f.name} (${(f.size / 1024).toFixed(0)} KiB)…`);
     try {
       state.project = await sendFile(`/api/project/workpiece?name=${encodeURIComponent(f.name)}&units=${units.value}`, f);
-      logLine(`workpiece uploaded: ${f.name} is the project's workpiece (plan to see it)`);
+      // Log only once the panel shows it (tests wait for the line, then read the panel).
       await refreshFiles();
       buildCellEdit();
+      logLine(`workpiece uploaded: ${f.name} is the project's workpiece (plan to see it)`);
     } catch (e) {
       logLine(`workpiece: ${(e as Error).message}`);
     }
@@ -941,8 +942,8 @@ function buildCellEdit(): void {
     const path = choose.value;
     try {
       state.project = await sendJson('PUT', '/api/project/workpiece/file', { path, units: units.value });
-      logLine(`workpiece: ${path} is the project's workpiece (plan to see it)`);
       buildCellEdit();
+      logLine(`workpiece: ${path} is the project's workpiece (plan to see it)`);
     } catch (e) {
       logLine(`workpiece: ${(e as Error).message}`);
     }
