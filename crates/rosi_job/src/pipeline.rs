@@ -777,43 +777,41 @@ pub fn flip_sheets(mesh: &mut TriMesh, edits: &rosi_cell::MeshEdits, warnings: &
 /// The project's `feature_borders` and `smooth_borders` on the prepared mesh (after remeshing,
 /// which keeps every CAD face border as a feature line).
 pub fn set_cad_borders(mesh: &mut TriMesh, edits: &rosi_cell::MeshEdits, warnings: &mut Warnings) {
-    let pairs = edits
+    use rosi_core::mesh::edits::BorderEdit;
+    let borders: Vec<BorderEdit> = edits
         .feature_borders
         .iter()
         .map(|p| (p, true))
-        .chain(edits.smooth_borders.iter().map(|p| (p, false)));
-    for (&[a, b], feature) in pairs {
-        let (ca, cb) = (rosi_core::CadFaceId(a), rosi_core::CadFaceId(b));
-        match rosi_core::mesh::edits::set_cad_border(mesh, ca, cb, feature) {
-            None => {
-                warnings.push(
-                    "prepare",
-                    "no-cad-faces",
-                    "the mesh carries no CAD face ids; feature_borders and smooth_borders are \
-                     ignored",
-                );
-                return;
-            }
-            Some(0) if !has_border(mesh, ca, cb) => warnings.push(
+        .chain(edits.smooth_borders.iter().map(|p| (p, false)))
+        .map(|(&[a, b], feature)| BorderEdit {
+            faces: [rosi_core::CadFaceId(a), rosi_core::CadFaceId(b)],
+            feature,
+        })
+        .collect();
+    if borders.is_empty() {
+        return;
+    }
+    let Some(reports) = rosi_core::mesh::edits::set_cad_borders(mesh, &borders) else {
+        warnings.push(
+            "prepare",
+            "no-cad-faces",
+            "the mesh carries no CAD face ids; feature_borders and smooth_borders are ignored",
+        );
+        return;
+    };
+    for (edit, report) in borders.iter().zip(reports) {
+        if report.edges == 0 {
+            let [a, b] = edit.faces;
+            warnings.push(
                 "prepare",
                 "no-such-border",
-                format!("CAD faces {a} and {b} do not meet: no border to mark or clear"),
-            ),
-            Some(_) => {}
+                format!(
+                    "CAD faces {} and {} do not meet: no border to mark or clear",
+                    a.0, b.0
+                ),
+            );
         }
     }
-}
-
-/// Whether some edge of `mesh` lies between faces of the CAD faces `a` and `b`.
-fn has_border(mesh: &TriMesh, a: rosi_core::CadFaceId, b: rosi_core::CadFaceId) -> bool {
-    let Some(cad) = mesh.cad_faces() else {
-        return false;
-    };
-    let topo = rosi_core::mesh::Topology::build(mesh);
-    (0..topo.edge_count()).any(|e| {
-        let fs = topo.edge_faces(rosi_core::EdgeId::from_idx(e));
-        fs.iter().any(|f| cad[f.idx()] == a) && fs.iter().any(|f| cad[f.idx()] == b)
-    })
 }
 
 /// The table normal and the height of the table top along it (world frame).

@@ -53,31 +53,49 @@ pub fn flip_sheets(mesh: &mut TriMesh, ids: &[CadFaceId]) -> Option<FlipReport> 
     Some(report)
 }
 
-/// Mark (`feature`) or clear the edges between faces of the CAD faces `a` and `b` as feature
-/// edges; the number of edges changed. `None` when the mesh carries no CAD face ids.
-pub fn set_cad_border(
-    mesh: &mut TriMesh,
-    a: CadFaceId,
-    b: CadFaceId,
-    feature: bool,
-) -> Option<usize> {
+/// One border between two CAD faces to mark as a feature line (`feature`) or to clear.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BorderEdit {
+    /// The CAD faces on either side.
+    pub faces: [CadFaceId; 2],
+    /// Mark (`true`) or clear (`false`).
+    pub feature: bool,
+}
+
+/// What [`set_cad_borders`] did to one border.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BorderReport {
+    /// Edges between the two CAD faces (0: they do not meet).
+    pub edges: usize,
+    /// Of those, edges whose mark changed.
+    pub changed: usize,
+}
+
+/// Mark or clear the edges between the CAD faces of each of `borders` as feature edges, in
+/// order (a later edit of the same border wins); one report per border. `None` when the mesh
+/// carries no CAD face ids.
+pub fn set_cad_borders(mesh: &mut TriMesh, borders: &[BorderEdit]) -> Option<Vec<BorderReport>> {
     let cad = mesh.cad_faces()?.to_vec();
+    let mut reports = vec![BorderReport::default(); borders.len()];
+    if borders.is_empty() {
+        return Some(reports);
+    }
     let topo = Topology::build(mesh);
-    let mut changed = 0;
     for (e, key) in topo.edges().iter().enumerate() {
         let fs = topo.edge_faces(crate::EdgeId::from_idx(e));
-        let mut has = [false; 2];
-        for f in fs {
-            let c = cad[f.idx()];
-            has[0] |= c == a;
-            has[1] |= c == b;
-        }
-        if has[0] && has[1] && mesh.is_feature_edge(key.a, key.b) != feature {
-            mesh.set_feature_edge(key.a, key.b, feature);
-            changed += 1;
+        for (edit, report) in borders.iter().zip(&mut reports) {
+            let [a, b] = edit.faces;
+            let on = |c: CadFaceId| fs.iter().any(|f| cad[f.idx()] == c);
+            if on(a) && on(b) {
+                report.edges += 1;
+                if mesh.is_feature_edge(key.a, key.b) != edit.feature {
+                    mesh.set_feature_edge(key.a, key.b, edit.feature);
+                    report.changed += 1;
+                }
+            }
         }
     }
-    Some(changed)
+    Some(reports)
 }
 
 #[cfg(test)]
@@ -141,26 +159,27 @@ mod tests {
     #[test]
     fn borders_between_two_cad_faces_are_marked_and_cleared() {
         let mut m = sheet_and_tetra();
+        let edit = |a: u32, b: u32, feature: bool| BorderEdit {
+            faces: [CadFaceId(a), CadFaceId(b)],
+            feature,
+        };
+        let report = |edges: usize, changed: usize| BorderReport { edges, changed };
         // Faces 2, 3 (CAD 1) and 4, 5 (CAD 2) of the tetrahedron: of its six edges, one lies
         // inside each CAD face and four between them.
         assert_eq!(
-            set_cad_border(&mut m, CadFaceId(1), CadFaceId(2), true),
-            Some(4)
+            set_cad_borders(&mut m, &[edit(1, 2, true)]),
+            Some(vec![report(4, 4)])
         );
         assert_eq!(m.feature_edges().len(), 4);
         assert_eq!(
-            set_cad_border(&mut m, CadFaceId(2), CadFaceId(1), true),
-            Some(0)
+            set_cad_borders(&mut m, &[edit(2, 1, true)]),
+            Some(vec![report(4, 0)])
         );
+        // The sheet and the tetrahedron do not meet; clearing the border undoes the marks.
         assert_eq!(
-            set_cad_border(&mut m, CadFaceId(1), CadFaceId(2), false),
-            Some(4)
+            set_cad_borders(&mut m, &[edit(0, 1, true), edit(1, 2, false)]),
+            Some(vec![report(0, 0), report(4, 4)])
         );
         assert!(m.feature_edges().is_empty());
-        // The sheet and the tetrahedron do not meet.
-        assert_eq!(
-            set_cad_border(&mut m, CadFaceId(0), CadFaceId(1), true),
-            Some(0)
-        );
     }
 }
