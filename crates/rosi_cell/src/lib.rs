@@ -235,6 +235,22 @@ impl Default for MeshEdits {
 }
 
 impl MeshEdits {
+    /// The same edits written one way: ids sorted without repeats, each border as
+    /// `[smaller, larger]`, borders sorted without repeats.
+    #[must_use]
+    pub fn normalised(mut self) -> Self {
+        self.flip_cad_faces.sort_unstable();
+        self.flip_cad_faces.dedup();
+        for pairs in [&mut self.feature_borders, &mut self.smooth_borders] {
+            for p in pairs.iter_mut() {
+                p.sort_unstable();
+            }
+            pairs.sort_unstable();
+            pairs.dedup();
+        }
+        self
+    }
+
     /// Whether the edits change nothing.
     #[must_use]
     pub fn is_identity(&self) -> bool {

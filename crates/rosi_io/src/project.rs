@@ -120,14 +120,6 @@ struct FileWorkpiece {
     smooth_borders: Vec<[u32; 2]>,
 }
 
-/// Pairs with the smaller id first, sorted, without repeats.
-fn sorted_pairs(v: Vec<[u32; 2]>) -> Vec<[u32; 2]> {
-    let mut v: Vec<[u32; 2]> = v.into_iter().map(|[a, b]| [a.min(b), a.max(b)]).collect();
-    v.sort_unstable();
-    v.dedup();
-    v
-}
-
 fn auto() -> String {
     "auto".into()
 }
@@ -305,10 +297,11 @@ impl FileProject {
             (w.only_cad_faces.map(sorted), sorted(w.skip_cad_faces));
         let edits = rosi_cell::MeshEdits {
             scale: w.scale.unwrap_or(1.0),
-            flip_cad_faces: sorted(w.flip_cad_faces),
-            feature_borders: sorted_pairs(w.feature_borders),
-            smooth_borders: sorted_pairs(w.smooth_borders),
-        };
+            flip_cad_faces: w.flip_cad_faces,
+            feature_borders: w.feature_borders,
+            smooth_borders: w.smooth_borders,
+        }
+        .normalised();
         let source = match (w.shape, w.file) {
             (Some(shape), None) => {
                 if w.units.is_some() {
@@ -475,6 +468,7 @@ impl FileProject {
                 (None, None, Some(rel), Some(*units))
             }
         };
+        let edits = p.workpiece.edits.clone().normalised();
         let (placement, pose) = match &p.workpiece.placement {
             Placement::Auto => ("auto".to_owned(), None),
             Placement::Pose { pose } => ("pose".to_owned(), Some(FilePose::from_pose(pose))),
@@ -491,10 +485,10 @@ impl FileProject {
                 pose,
                 only_cad_faces: p.workpiece.only_cad_faces.clone().map(sorted),
                 skip_cad_faces: sorted(p.workpiece.skip_cad_faces.clone()),
-                scale: (p.workpiece.edits.scale != 1.0).then_some(p.workpiece.edits.scale),
-                flip_cad_faces: sorted(p.workpiece.edits.flip_cad_faces.clone()),
-                feature_borders: sorted_pairs(p.workpiece.edits.feature_borders.clone()),
-                smooth_borders: sorted_pairs(p.workpiece.edits.smooth_borders.clone()),
+                scale: (edits.scale != 1.0).then_some(edits.scale),
+                flip_cad_faces: edits.flip_cad_faces,
+                feature_borders: edits.feature_borders,
+                smooth_borders: edits.smooth_borders,
             },
             holder: FileHolder {
                 name: p.holder.name.clone(),

@@ -258,20 +258,15 @@ pub(crate) async fn put_paint(
         edits.scale = scale;
     }
     if let Some(flip) = change.flip_cad_faces {
-        edits.flip_cad_faces = sorted(flip);
+        edits.flip_cad_faces = flip;
     }
-    let pairs = |v: Vec<[u32; 2]>| {
-        let mut v: Vec<[u32; 2]> = v.into_iter().map(|[a, b]| [a.min(b), a.max(b)]).collect();
-        v.sort_unstable();
-        v.dedup();
-        v
-    };
     if let Some(b) = change.feature_borders {
-        edits.feature_borders = pairs(b);
+        edits.feature_borders = b;
     }
     if let Some(b) = change.smooth_borders {
-        edits.smooth_borders = pairs(b);
+        edits.smooth_borders = b;
     }
+    *edits = edits.clone().normalised();
     save_project(&s, project, "paint selection").await
 }
 
