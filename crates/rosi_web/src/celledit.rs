@@ -426,6 +426,15 @@ fn check_upload(name: &str, kind: &Kind, units: LengthUnit, bytes: &[u8]) -> Res
     }
 }
 
+/// The length unit of a mesh workpiece file as the request gives it (millimetres when it
+/// does not); 400 for an unknown one.
+fn units_of(raw: Option<&str>) -> Result<LengthUnit, Response> {
+    raw.map_or(Ok(LengthUnit::Mm), |u| {
+        u.parse::<LengthUnit>()
+            .map_err(|why| error_response(StatusCode::BAD_REQUEST, format!("units: {why}")))
+    })
+}
+
 /// `PUT /api/project/workpiece?name=FILE[&units=mm]` with the file's bytes as the body: check
 /// it, keep it as `input/FILE` in the served folder (atomically), make it the project's
 /// workpiece with the automatic placement, save the project.
@@ -461,10 +470,9 @@ pub(crate) async fn put_workpiece(
         Ok(k) => k,
         Err(why) => return error_response(StatusCode::BAD_REQUEST, why),
     };
-    let units = match q.units.as_deref().map(str::parse::<LengthUnit>) {
-        None => LengthUnit::Mm,
-        Some(Ok(u)) => u,
-        Some(Err(why)) => return error_response(StatusCode::BAD_REQUEST, format!("units: {why}")),
+    let units = match units_of(q.units.as_deref()) {
+        Ok(u) => u,
+        Err(r) => return r,
     };
     let Ok(bytes) = to_bytes(body, limit).await else {
         return too_large();
@@ -559,10 +567,9 @@ pub(crate) async fn put_workpiece_file(
         Ok(k) => k,
         Err(why) => return error_response(StatusCode::BAD_REQUEST, why),
     };
-    let units = match choice.units.as_deref().map(str::parse::<LengthUnit>) {
-        None => LengthUnit::Mm,
-        Some(Ok(u)) => u,
-        Some(Err(why)) => return error_response(StatusCode::BAD_REQUEST, format!("units: {why}")),
+    let units = match units_of(choice.units.as_deref()) {
+        Ok(u) => u,
+        Err(r) => return r,
     };
     let limit = s.max_upload_bytes;
     let checked = tokio::task::spawn_blocking({
