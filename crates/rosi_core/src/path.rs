@@ -110,6 +110,12 @@ pub struct TaskPath {
 }
 
 impl TaskPath {
+    /// Total TCP path length of all segments, metres.
+    #[must_use]
+    pub fn length(&self) -> f64 {
+        positive_zero(self.segments.iter().map(PathSegment::length).sum())
+    }
+
     /// Total TCP path length of the segments of `kind`, metres.
     #[must_use]
     pub fn length_of(&self, kind: SegmentKind) -> f64 {

@@ -637,7 +637,7 @@ impl PathFigures {
         let stroke_length = path.length_of(SegmentKind::Stroke);
         let link_length = path.length_of(SegmentKind::Link);
         let transition_length = path.length_of(SegmentKind::Transition);
-        let total_length = path.segments.iter().map(PathSegment::length).sum::<f64>() + 0.0; // as above
+        let total_length = path.length();
         Self {
             task: path.task.clone(),
             patches: patches.len(),
