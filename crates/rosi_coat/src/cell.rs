@@ -185,7 +185,8 @@ pub fn simulate_cell(
 fn r(v: f64, d: i32) -> f64 {
     let f = 10f64.powi(d);
     if v.is_finite() {
-        (v * f).round() / f
+        // + 0.0: an empty sum's −0.0 (no under-coated regions) reads 0.0 in the report.
+        (v * f).round() / f + 0.0
     } else {
         0.0
     }
@@ -438,5 +439,17 @@ impl CellCoating {
             areas.push(self.samples.areas[i]);
         }
         (vals, areas)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn report_figures_of_an_empty_sum_are_plus_zero() {
+        // Regression: the demo's report said "under_coated_area_cm2": -0.0.
+        let empty: f64 = std::iter::empty::<f64>().sum();
+        assert!(empty.is_sign_negative());
+        assert!(super::r(empty, 3).is_sign_positive());
+        assert_eq!(super::r(1.23456, 3), 1.235);
     }
 }

@@ -89,6 +89,47 @@ impl Buckets {
     }
 }
 
+/// Points bucketed in a uniform grid, for visiting those near a query point.
+#[derive(Clone, Debug)]
+pub struct PointGrid {
+    points: Vec<Point3>,
+    buckets: Buckets,
+}
+
+impl PointGrid {
+    /// A grid over `points` for queries up to about `radius` (m).
+    #[must_use]
+    pub fn new(points: impl IntoIterator<Item = Point3>, radius: f64) -> Self {
+        let points: Vec<Point3> = points.into_iter().collect();
+        let bbox = points.iter().skip(1).fold(
+            Aabb {
+                min: points.first().copied().unwrap_or_else(Point3::origin),
+                max: points.first().copied().unwrap_or_else(Point3::origin),
+            },
+            |mut b, p| {
+                b.grow(p);
+                b
+            },
+        );
+        let mut buckets = Buckets::new(bbox, 0.5 * radius, points.len());
+        for (i, p) in points.iter().enumerate() {
+            buckets.insert(p, p, u32::try_from(i).unwrap_or(u32::MAX));
+        }
+        Self { points, buckets }
+    }
+
+    /// Calls `f` with the index of every point within `radius` of `p`, each once.
+    pub fn visit(&self, p: &Point3, radius: f64, mut f: impl FnMut(usize)) {
+        let r2 = radius * radius;
+        self.buckets.visit(p, radius, |id| {
+            let i = id as usize;
+            if (self.points[i] - p).norm_squared() <= r2 {
+                f(i);
+            }
+        });
+    }
+}
+
 /// Bounded distance queries against the triangles of a mesh.
 #[derive(Clone, Debug)]
 pub struct MeshProximity<'a> {
@@ -197,6 +238,18 @@ mod tests {
         assert!((q - a).norm() < 1e-12);
         let q = closest_on_triangle(&Point3::new(1.0, 1.0, 0.0), &a, &b, &c);
         assert!((q - Point3::new(0.5, 0.5, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_point_grid_visits_each_point_within_the_radius_once() {
+        let pts: Vec<Point3> = (0..50)
+            .map(|i| Point3::new(0.01 * f64::from(i), 0.0, 0.0))
+            .collect();
+        let g = PointGrid::new(pts, 0.05);
+        let mut seen = Vec::new();
+        g.visit(&Point3::new(0.2, 0.0, 0.0), 0.055, |i| seen.push(i));
+        seen.sort_unstable();
+        assert_eq!(seen, (15..=25).collect::<Vec<_>>());
     }
 
     #[test]

@@ -99,6 +99,11 @@ pub struct ToolParams {
     /// `None`: the tool radius.
     #[serde(default)]
     pub end_extension: Option<f64>,
+    /// The footprint the raster layouts of a patch are compared with
+    /// ([`raster`](mod@raster) estimates each layout's film); `None`: the Gaussian of
+    /// r = 2σ for the tool radius.
+    #[serde(default)]
+    pub footprint: Option<rosi_coat::Footprint>,
 }
 
 impl ToolParams {
@@ -114,6 +119,7 @@ impl ToolParams {
             transition: TransitionStrategy::Auto,
             stroke_spacing: None,
             end_extension: None,
+            footprint: None,
         }
     }
 
@@ -136,6 +142,7 @@ impl ToolParams {
             transition: t.transition,
             stroke_spacing: None,
             end_extension: Some(layout.end_extension),
+            footprint: Some(rosi_coat::source_for_task(t).footprint),
         }
     }
 

@@ -2,13 +2,14 @@
 //! that neighbouring strokes are at most the stroke spacing apart *on the surface*, stroke ends
 //! extended past outer edges and stopped at borders shared with other patches.
 
+use rosi_coat::{Footprint, GunState, SourceEval, SourceModel, DEFAULT_MAX_RANGE};
 use rosi_core::math::{Point3, Vector3};
 use rosi_core::mesh::{EdgeKey, Topology, TriMesh};
 use rosi_core::path::PathPoint;
 use rosi_core::{FaceId, PatchId};
 use rosi_segment::{Patch, PatchFrame, Segmentation};
 
-use crate::grid::MeshProximity;
+use crate::grid::{MeshProximity, PointGrid};
 use crate::slice::{slice, CutLine, CutPoint};
 use crate::{CoverOptions, StrokeDirection, ToolParams};
 
@@ -330,12 +331,38 @@ impl RasterContext<'_> {
                 }
             }
         };
+        let mut strokes = self.strokes(&cuts, &frame);
+        if frame.u != across.u && !self.ruled_by_neighbours(patch) {
+            // Strokes along a patch that tapers (a blade narrowing from root to tip) run off
+            // its narrow end and leave the wide end's corners between the outer strokes and
+            // the edges; along a patch whose side turns away (a blade's leading edge) the
+            // outer stroke sprays the turned faces from one side only. Strokes across reach
+            // both edges and roll over the turn. Keep the long strokes unless the film
+            // estimate finds the strokes across clearly more even. The estimate leaves out the
+            // film from the neighbours' strokes, which decides it on a narrow patch between
+            // painted ones (a hole's wall), so those keep the long strokes.
+            let across_strokes = self.strokes(&cut(&across), &across);
+            if self.film_cv(patch, &strokes)
+                > self.film_cv(patch, &across_strokes) + LAYOUT_CV_MARGIN
+            {
+                strokes = across_strokes;
+            }
+        }
+        (!strokes.is_empty()).then_some(PatchRaster {
+            patch: patch.id,
+            strokes,
+        })
+    }
+
+    /// The strokes of `cuts` (cut lines per plane, made with `frame`), in sweep order and, per
+    /// plane, in order along `frame.v`.
+    fn strokes(&self, cuts: &[Vec<CutLine>], frame: &PatchFrame) -> Vec<Vec<PathPoint>> {
         let mut strokes = Vec::new();
         for lines in cuts {
             let mut pieces: Vec<Vec<PathPoint>> = lines
                 .iter()
                 .filter(|l| l.points.len() >= 2)
-                .map(|l| self.stroke(l, &frame))
+                .map(|l| self.stroke(l, frame))
                 .filter(|s| s.len() >= 2)
                 .collect();
             pieces.sort_by(|a, b| {
@@ -345,12 +372,110 @@ impl RasterContext<'_> {
             });
             strokes.extend(pieces);
         }
-        (!strokes.is_empty()).then_some(PatchRaster {
-            patch: patch.id,
-            strokes,
-        })
+        strokes
+    }
+
+    /// Whether the strokes of other patches decide the film on `patch`: it is narrower than
+    /// the tool's spot (twice its area over its border length, the width of a strip, below
+    /// 2·r) and shares most of its border with other painted patches (a hole's wall between a
+    /// plate's top and bottom). The border: the edges of its faces whose other side is another
+    /// patch, an unpainted face or nothing.
+    fn ruled_by_neighbours(&self, patch: &Patch) -> bool {
+        let own = Some(patch.id);
+        let (mut border, mut shared) = (0.0, 0.0);
+        for &f in &patch.faces {
+            for e in self.topo.face_edges(f) {
+                let others = || self.topo.edge_faces(e).iter().filter(move |&&g| g != f);
+                if others().any(|&g| self.seg.patch_of_face[g.idx()] == own) {
+                    continue;
+                }
+                let k = self.topo.edge(e);
+                let l = (self.mesh.position(k.a) - self.mesh.position(k.b)).norm();
+                border += l;
+                if others().any(|&g| self.seg.patch_of_face[g.idx()].is_some()) {
+                    shared += l;
+                }
+            }
+        }
+        border > 0.0
+            && 2.0 * patch.area / border < 2.0 * self.tool.tool_radius
+            && shared > 0.5 * border
+    }
+
+    /// The coefficient of variation of the film that `strokes` leave on the faces of `patch`
+    /// (area-weighted over the face centroids), estimated with the tool's footprint at a
+    /// constant aim-point speed, without occlusion and without the other patches' strokes: a
+    /// way to compare two layouts of one patch, not a film prediction.
+    fn film_cv(&self, patch: &Patch, strokes: &[Vec<PathPoint>]) -> f64 {
+        let footprint = self
+            .tool
+            .footprint
+            .unwrap_or_else(|| Footprint::gaussian_for_radius(self.tool.tool_radius));
+        let model = SourceModel {
+            footprint,
+            standoff: self.tool.standoff,
+            strength: 1.0,
+            max_range: DEFAULT_MAX_RANGE,
+        };
+        let eval = SourceEval::new(&model);
+        // Faces within 1.5 stand-offs along the axis (farther ones get little and are rare on
+        // one patch) inside the footprint's cone.
+        let reach = 1.5 * self.tool.standoff.hypot(footprint.support_radius());
+        let faces: Vec<(Point3, Vector3, f64)> = patch
+            .faces
+            .iter()
+            .filter_map(|&f| {
+                let n = self.mesh.face_normal(f)?;
+                let [a, b, c] = self.mesh.triangle(f);
+                let centroid = Point3::from((a.coords + b.coords + c.coords) / 3.0);
+                Some((centroid, n, self.mesh.face_area(f)))
+            })
+            .collect();
+        let grid = PointGrid::new(faces.iter().map(|f| f.0), reach);
+        let mut film = vec![0.0; faces.len()];
+        for s in strokes {
+            for (i, p) in s.iter().enumerate() {
+                let (prev, next) = (&s[i.saturating_sub(1)], &s[(i + 1).min(s.len() - 1)]);
+                // The motion keeps the aim point at the process speed: the time at a point is
+                // its share of the surface length.
+                let step = 0.5 * (next.surface - prev.surface).norm();
+                let Some(along) = (next.tcp - prev.tcp).try_normalize(1e-12) else {
+                    continue;
+                };
+                let Some(across) = p.dir.cross(&along).try_normalize(1e-12) else {
+                    continue;
+                };
+                let g = GunState {
+                    pos: p.tcp,
+                    dir: p.dir,
+                    across,
+                    along: p.dir.cross(&across),
+                };
+                grid.visit(&p.tcp, reach, |k| {
+                    let (q, n, _) = &faces[k];
+                    film[k] += step * eval.rate(&g, q, n);
+                });
+            }
+        }
+        let area: f64 = faces.iter().map(|f| f.2).sum();
+        let mean = faces.iter().zip(&film).map(|(f, t)| f.2 * t).sum::<f64>() / area;
+        if mean.is_nan() || mean <= 0.0 {
+            return f64::INFINITY;
+        }
+        let var = faces
+            .iter()
+            .zip(&film)
+            .map(|(f, t)| f.2 * (t - mean).powi(2))
+            .sum::<f64>()
+            / area;
+        var.sqrt() / mean
     }
 }
+
+/// The strokes across a patch replace the strokes along it when their film estimate's
+/// coefficient of variation is lower by more than this (a fraction): the long strokes have
+/// fewer turns, so they keep a small advantage.
+const LAYOUT_CV_MARGIN: f64 = 0.01;
 
 /// The frame turned a quarter about `w` so that the cutting planes are perpendicular to the
 /// shorter side: `u' = v`, `v' = −u` (still `v' = w × u'`).

@@ -608,7 +608,13 @@ pub(crate) mod tests {
 
     /// The planned demonstrator program of T_ROB1 (collisions off), its world part and project.
     fn demonstrator_plan() -> (Project, TriMesh, Pose, rosi_motion::CellPlan) {
-        let (project, world, wobj, path) = demonstrator_path();
+        shape_plan(ShapeKind::Demonstrator)
+    }
+
+    /// The planned program of T_ROB1 (collisions off) for a built-in part at 4000 triangles,
+    /// its world part and project.
+    fn shape_plan(kind: ShapeKind) -> (Project, TriMesh, Pose, rosi_motion::CellPlan) {
+        let (project, world, wobj, path) = shape_path(kind);
         let cell = rosi_motion::plan_cell(
             &project,
             &[path],
@@ -622,12 +628,15 @@ pub(crate) mod tests {
     /// The demonstrator (4000 triangles) placed in the default cell with only T_ROB1 enabled,
     /// and T_ROB1's coverage path.
     pub(crate) fn demonstrator_path() -> (Project, TriMesh, Pose, rosi_core::path::TaskPath) {
+        shape_path(ShapeKind::Demonstrator)
+    }
+
+    /// A built-in part (4000 triangles) placed in the default cell with only T_ROB1 enabled,
+    /// and T_ROB1's coverage path.
+    fn shape_path(kind: ShapeKind) -> (Project, TriMesh, Pose, rosi_core::path::TaskPath) {
         let mut project = Project::default();
         project.tasks[1].enabled = false;
-        let mesh = generate(
-            ShapeKind::Demonstrator,
-            &ShapeOptions::default().with_target_triangles(4000),
-        );
+        let mesh = generate(kind, &ShapeOptions::default().with_target_triangles(4000));
         let wobj = crate::place_workpiece(&mesh, &project);
         let mut world = mesh.clone();
         world.transform(|p| wobj * p, |n| wobj.rotation * n);
@@ -655,21 +664,10 @@ pub(crate) mod tests {
         // extension is blocked by the part, 4.6 s in all on the full-size demo), which a
         // RAPID-only evaluator without acceleration does not see.
         let (project, world, wobj, cell) = demonstrator_plan();
-        let files =
-            rosi_rapid::export(&project, &cell, &wobj, &rosi_rapid::RapidOptions::default())
-                .unwrap();
-        let text: String = files
-            .iter()
-            .filter(|f| f.path.starts_with("T_ROB1/") && f.path.ends_with(".mod"))
-            .map(|f| f.text.clone())
-            .collect();
-        assert!(text.contains("vProc"), "no scaled speeds");
-        let from_rapid = trajectory_from_rapid("T_ROB1", &text).unwrap();
         let planned = cell.robots[0].trajectory.clone();
         let (a, _) = simulate_stage(&project, &world, &[planned]).unwrap();
-        let (b, _) = simulate_stage(&project, &world, &[from_rapid]).unwrap();
         let fa = a.figures()[0].film.clone().unwrap();
-        let fb = b.figures()[0].film.clone().unwrap();
+        let fb = film_from_rapid(&project, &world, &wobj, &cell);
         assert!(
             (fb.mean_um / fb.target_um - 1.0).abs() < 0.12,
             "planned {fa:?}\nRAPID {fb:?}"
@@ -683,6 +681,39 @@ pub(crate) mod tests {
             "planned {fa:?}\nRAPID {fb:?}"
         );
         assert!(fb.coverage_percent > 99.5, "{fb:?}");
+    }
+
+    /// The film that an outside evaluator sees in the RAPID program of `cell`'s T_ROB1.
+    fn film_from_rapid(
+        project: &Project,
+        world: &TriMesh,
+        wobj: &Pose,
+        cell: &rosi_motion::CellPlan,
+    ) -> rosi_coat::FilmFigures {
+        let files =
+            rosi_rapid::export(project, cell, wobj, &rosi_rapid::RapidOptions::default()).unwrap();
+        let text: String = files
+            .iter()
+            .filter(|f| f.path.starts_with("T_ROB1/") && f.path.ends_with(".mod"))
+            .map(|f| f.text.clone())
+            .collect();
+        // On a curved part the aim point keeps the process speed, not the TCP.
+        assert!(text.contains("vProc"), "no scaled speeds");
+        let from_rapid = trajectory_from_rapid("T_ROB1", &text).unwrap();
+        let (c, _) = simulate_stage(project, world, &[from_rapid]).unwrap();
+        c.figures()[0].film.clone().unwrap()
+    }
+
+    #[test]
+    fn a_twisted_blades_film_is_even_from_the_rapid_program() {
+        // Regression (issue 8): strokes along the tapering blade's span left its root corners
+        // thin (CV 17.5 %, 96.5 % covered in the product); across it, without levelling at
+        // 4000 triangles, measured CV 5.2 %, everything covered.
+        let (project, world, wobj, cell) = shape_plan(ShapeKind::Blade);
+        let f = film_from_rapid(&project, &world, &wobj, &cell);
+        assert!(f.cv_percent < 7.0, "{f:?}");
+        assert!(f.coverage_percent > 99.5, "{f:?}");
+        assert!((f.mean_um / f.target_um - 1.0).abs() < 0.15, "{f:?}");
     }
 
     #[test]

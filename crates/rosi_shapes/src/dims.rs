@@ -31,6 +31,37 @@ pub const HOOD_FALL: f64 = 0.050;
 /// Hood: crown across the width at the back edge (halved towards the front edge).
 pub const HOOD_CROWN: f64 = 0.040;
 
+/// Blade: span (x, root at −x).
+pub const BLADE_SPAN: f64 = 0.500;
+/// Blade: chord at the root (the chord narrows linearly to the tip).
+pub const BLADE_ROOT_CHORD: f64 = 0.220;
+/// Blade: chord at the tip.
+pub const BLADE_TIP_CHORD: f64 = 0.140;
+/// Blade: camber, the height of the section's parabolic arc over its chord.
+pub const BLADE_CAMBER: f64 = 0.12;
+/// Blade: twist from root to tip about the span axis (rad): the sections turn from
+/// −20° to +20° about x.
+pub const BLADE_TWIST: f64 = 40.0 * std::f64::consts::PI / 180.0;
+
+/// The blade's surface point at span parameter `s` and chord parameter `t` (both in [0, 1]),
+/// before it is lifted to rest at z = 0: a parabolic arc of height [`BLADE_CAMBER`] × chord
+/// over the chord, turned by the twist at `s`.
+#[must_use]
+pub fn blade_point(s: f64, t: f64) -> [f64; 3] {
+    let c = BLADE_ROOT_CHORD + (BLADE_TIP_CHORD - BLADE_ROOT_CHORD) * s;
+    let y = (t - 0.5) * c;
+    let z = BLADE_CAMBER * c * 4.0 * t * (1.0 - t);
+    let (sin, cos) = (BLADE_TWIST * (s - 0.5)).sin_cos();
+    [BLADE_SPAN * (s - 0.5), y * cos - z * sin, y * sin + z * cos]
+}
+
+/// The lift that puts the blade's lowest point (the trailing corner of the root section) at
+/// z = 0.
+#[must_use]
+pub fn blade_lift() -> f64 {
+    0.5 * BLADE_ROOT_CHORD * (0.5 * BLADE_TWIST).sin()
+}
+
 /// Bowl: outer rim diameter.
 pub const BOWL_DIAMETER: f64 = 0.400;
 /// Bowl: outer depth (height of the rim above the lowest point).

@@ -33,6 +33,11 @@ pub enum ShapeKind {
     /// A spherical dish, Ø 400 mm, 120 mm deep, 8 mm wall. Closed. CAD faces: 0 outside, 1 rim,
     /// 2 inside.
     Bowl,
+    /// A turbine blade's convex side as an open sheet: 500 mm span along x, the chord
+    /// narrowing from 220 mm at the root (−x) to 140 mm at the tip, a parabolic section with
+    /// 12 % camber, twisted by 40° from root to tip. One boundary loop, normals up (the
+    /// convex side), one CAD face.
+    Blade,
     /// A 500 × 300 × 10 mm plate with five round through holes (4 × Ø 60, 1 × Ø 80 mm). Closed,
     /// genus 5. CAD faces: 0 top, 1 bottom, 2–5 the sides (−y, +x, +y, −x), 6–10 the holes.
     PlateHoles,
@@ -40,13 +45,14 @@ pub enum ShapeKind {
 
 impl ShapeKind {
     /// Every built-in shape, in a fixed order.
-    pub const ALL: [ShapeKind; 6] = [
+    pub const ALL: [ShapeKind; 7] = [
         ShapeKind::Demonstrator,
         ShapeKind::Cube,
         ShapeKind::Torus,
         ShapeKind::Hood,
         ShapeKind::Bowl,
         ShapeKind::PlateHoles,
+        ShapeKind::Blade,
     ];
 
     /// The name used on the command line and in project files (`"plate-holes"`, ...).
@@ -59,6 +65,7 @@ impl ShapeKind {
             ShapeKind::Hood => "hood",
             ShapeKind::Bowl => "bowl",
             ShapeKind::PlateHoles => "plate-holes",
+            ShapeKind::Blade => "blade",
         }
     }
 
@@ -78,13 +85,17 @@ impl ShapeKind {
             ShapeKind::PlateHoles => {
                 "plate 500 × 300 × 10 mm with 4 holes Ø 60 mm and 1 hole Ø 80 mm, closed, genus 5"
             }
+            ShapeKind::Blade => {
+                "turbine blade, convex side: open sheet, span 500 mm, chord 220 → 140 mm, 12 % camber, 40° twist"
+            }
         }
     }
 
-    /// Whether the surface is closed (encloses a volume); only the hood is an open sheet.
+    /// Whether the surface is closed (encloses a volume); the hood and the blade are open
+    /// sheets.
     #[must_use]
     pub fn is_closed(self) -> bool {
-        !matches!(self, ShapeKind::Hood)
+        !matches!(self, ShapeKind::Hood | ShapeKind::Blade)
     }
 }
 
@@ -100,7 +111,7 @@ impl fmt::Display for ShapeKind {
 pub enum ShapeError {
     /// The name is none of [`ShapeKind::ALL`]'s names.
     #[error(
-        "unknown shape {name:?}; known shapes: demonstrator, cube, torus, hood, bowl, plate-holes"
+        "unknown shape {name:?}; known shapes: demonstrator, cube, torus, hood, bowl, plate-holes, blade"
     )]
     UnknownShape {
         /// The name given.
@@ -151,7 +162,7 @@ impl ShapeOptions {
 }
 
 /// Generate a built-in shape in metres, centred on the origin in x and y with its lowest point
-/// at z = 0, welded (shared vertices), consistently oriented (outward, or up for the hood), with
+/// at z = 0, welded (shared vertices), consistently oriented (outward, or up for the hood and the blade), with
 /// one [`rosi_core::CadFaceId`] per smooth surface piece and the creases between them marked as
 /// feature edges. Deterministic: the same options give the identical mesh.
 ///
@@ -173,5 +184,6 @@ pub fn generate(kind: ShapeKind, opts: &ShapeOptions) -> TriMesh {
         ShapeKind::Hood => shapes::hood(target),
         ShapeKind::Bowl => shapes::bowl(target),
         ShapeKind::PlateHoles => shapes::plate_holes(target),
+        ShapeKind::Blade => shapes::blade(target),
     }
 }

@@ -1,4 +1,4 @@
-//! The generators of the six built-in shapes.
+//! The generators of the seven built-in shapes.
 
 use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -276,6 +276,59 @@ pub(crate) fn hood(target: usize) -> TriMesh {
             zip(&mut b, &lo, &hi, 0);
         }
         prev = Some((ids, xs));
+    }
+    b.finish()
+}
+
+/// The blade's grid: `ns` quads along the span, `nt` across the chord.
+fn blade_grid(h: f64) -> (u32, u32) {
+    // The root section's arc length bounds the chord's (a parabola of 12 % camber is about
+    // 4 % longer than its chord).
+    let arc = dims::BLADE_ROOT_CHORD * 1.04;
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "small, ≥ 0"
+    )]
+    let count = |l: f64| ((l / h).round() as u32).max(2);
+    (count(dims::BLADE_SPAN), count(arc))
+}
+
+/// A grid of quads over (span, chord) with alternating diagonals, normals up. One CAD face.
+pub(crate) fn blade(target: usize) -> TriMesh {
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "triangle counts are far below 2⁵²"
+    )]
+    let t = target.max(1) as f64;
+    let area = dims::BLADE_SPAN * 0.5 * (dims::BLADE_ROOT_CHORD + dims::BLADE_TIP_CHORD);
+    let h0 = (2.0 * area / t).sqrt();
+    let h = choose_spacing(target, h0, |h| {
+        let (ns, nt) = blade_grid(h);
+        2 * ns as usize * nt as usize
+    });
+    let (ns, nt) = blade_grid(h);
+    let lift = dims::blade_lift();
+    let mut b = Builder::with_capacity(2 * ns as usize * nt as usize);
+    let ids: Vec<Vec<u32>> = (0..=ns)
+        .map(|i| {
+            (0..=nt)
+                .map(|j| {
+                    let [x, y, z] = dims::blade_point(
+                        f64::from(i) / f64::from(ns),
+                        f64::from(j) / f64::from(nt),
+                    );
+                    b.vertex(Point3::new(x, y, z + lift))
+                })
+                .collect()
+        })
+        .collect();
+    for i in 0..ns as usize {
+        for j in 0..nt as usize {
+            // x along the span and y along the chord: counter-clockwise seen from above.
+            let v = [ids[i][j], ids[i + 1][j], ids[i + 1][j + 1], ids[i][j + 1]];
+            b.quad(v, (i + j) % 2 == 1, 0);
+        }
     }
     b.finish()
 }

@@ -200,6 +200,7 @@ fn shape_list_names_every_shape() {
         "hood",
         "bowl",
         "plate-holes",
+        "blade",
     ] {
         assert!(r.stdout.contains(n), "{n}: {}", r.stdout);
     }

@@ -140,3 +140,70 @@ fn paths_are_deterministic_and_well_formed() {
         }
     }
 }
+
+/// Every stroke of `path` with its patch and its chord: last minus first on-part surface point.
+fn stroke_chords(
+    path: &rosi_core::path::TaskPath,
+) -> Vec<(Option<rosi_core::PatchId>, rosi_core::math::Vector3)> {
+    path.segments
+        .iter()
+        .filter(|s| s.kind == SegmentKind::Stroke)
+        .filter_map(|s| {
+            let mut on = s.points.iter().filter(|p| p.on_part);
+            let first = on.next()?;
+            let last = on.next_back()?;
+            Some((s.patch, last.surface - first.surface))
+        })
+        .collect()
+}
+
+#[test]
+fn a_tapering_twisted_blade_gets_strokes_across_its_span() {
+    // Regression (issue 8): strokes along the blade's 500 mm span (the long side) left the
+    // wide root's corners 40 mm beyond the outer strokes, which ran off the narrow tip: CV
+    // 17.5 %, 96.5 % covered. Strokes across reach both edges everywhere (4.2 %, 100 %).
+    let [sprayer, _] = tools();
+    let mesh = shape(ShapeKind::Blade, 4_000);
+    let (seg, path, _) = plan(&mesh, &sprayer);
+    assert_eq!(seg.patches.len(), 1);
+    let chords = stroke_chords(&path);
+    assert!(chords.len() >= 9, "{} strokes", chords.len());
+    for (_, c) in &chords {
+        assert!(
+            c.y.abs() > 3.0 * c.x.abs(),
+            "a stroke along the span: {c:?}"
+        );
+    }
+    assert!(coverage(&mesh, &seg, &path, 0.25 * sprayer.tool_radius).is_complete());
+}
+
+#[test]
+fn hole_walls_narrower_than_the_spot_keep_strokes_around_them() {
+    // The film estimate that picks strokes across a patch leaves out the neighbours' strokes;
+    // on a 10 mm hole wall those decide, and strokes down the wall coated the plate around
+    // the holes twice (mean 78 µm for 52, CV 29 % instead of 26 %).
+    let [sprayer, _] = tools();
+    let mesh = shape(ShapeKind::PlateHoles, 6_000);
+    let (seg, path, _) = plan(&mesh, &sprayer);
+    let walls: Vec<_> = seg
+        .patches
+        .iter()
+        .filter(|p| {
+            p.faces.iter().all(|&f| {
+                let n = mesh.face_normal(f).unwrap();
+                let c = mesh.triangle(f)[0];
+                n.z.abs() < 0.1 && c.x.abs() < 0.24 && c.y.abs() < 0.14
+            })
+        })
+        .map(|p| p.id)
+        .collect();
+    assert!(walls.len() >= 5, "{walls:?}");
+    for (patch, c) in stroke_chords(&path) {
+        if patch.is_some_and(|p| walls.contains(&p)) {
+            assert!(
+                c.z.abs() < 0.5 * c.norm(),
+                "a stroke down a hole wall: {c:?}"
+            );
+        }
+    }
+}

@@ -41,6 +41,48 @@ fn hood_area() -> f64 {
     area
 }
 
+/// The blade's area and the volume between it and z = 0, by the midpoint rule on a 500 × 400
+/// grid of (span, chord) with central-difference tangents of [`blade_point`].
+fn blade_integrals() -> (f64, f64) {
+    let (ns, nt) = (500, 400);
+    let (ds, dt) = (1.0 / f64::from(ns), 1.0 / f64::from(nt));
+    let e = 1e-6;
+    let (mut area, mut volume) = (0.0, 0.0);
+    for i in 0..ns {
+        for j in 0..nt {
+            let (s, t) = ((f64::from(i) + 0.5) * ds, (f64::from(j) + 0.5) * dt);
+            let d = |a: [f64; 3], b: [f64; 3]| [0, 1, 2].map(|k| (b[k] - a[k]) / (2.0 * e));
+            let ps = d(blade_point(s - e, t), blade_point(s + e, t));
+            let pt = d(blade_point(s, t - e), blade_point(s, t + e));
+            let n = [
+                ps[1] * pt[2] - ps[2] * pt[1],
+                ps[2] * pt[0] - ps[0] * pt[2],
+                ps[0] * pt[1] - ps[1] * pt[0],
+            ];
+            let z = blade_point(s, t)[2] + blade_lift();
+            area += (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() * ds * dt;
+            volume += z * n[2] * ds * dt;
+        }
+    }
+    (area, volume)
+}
+
+/// The blade's box from its boundary and a 200 × 200 grid of [`blade_point`], lifted.
+fn blade_box() -> ([f64; 3], [f64; 3]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for i in 0..=200 {
+        for j in 0..=200 {
+            let mut p = blade_point(f64::from(i) / 200.0, f64::from(j) / 200.0);
+            p[2] += blade_lift();
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+    }
+    (lo, hi)
+}
+
 /// The analytic surface area (m²).
 pub fn area(kind: ShapeKind) -> f64 {
     match kind {
@@ -74,11 +116,13 @@ pub fn area(kind: ShapeKind) -> f64 {
                 + 2.0 * (PLATE_LENGTH + PLATE_WIDTH) * PLATE_THICKNESS
                 + walls
         }
+        ShapeKind::Blade => blade_integrals().0,
         _ => unreachable!("a new shape needs its analytic area"),
     }
 }
 
-/// The analytic enclosed volume (m³); for the hood, the volume between the sheet and z = 0.
+/// The analytic enclosed volume (m³); for the hood and the blade, the volume between the
+/// sheet and z = 0.
 pub fn volume(kind: ShapeKind) -> f64 {
     match kind {
         ShapeKind::Demonstrator => {
@@ -103,6 +147,7 @@ pub fn volume(kind: ShapeKind) -> f64 {
             let holes: f64 = PLATE_HOLES.iter().map(|h| PI * h.2 * h.2 / 4.0).sum();
             (PLATE_LENGTH * PLATE_WIDTH - holes) * PLATE_THICKNESS
         }
+        ShapeKind::Blade => blade_integrals().1,
         _ => unreachable!("a new shape needs its analytic volume"),
     }
 }
@@ -124,6 +169,7 @@ pub fn bbox(kind: ShapeKind) -> ([f64; 3], [f64; 3]) {
         ShapeKind::Hood => sym(HOOD_LENGTH, HOOD_WIDTH, hood_z(-HOOD_LENGTH / 2.0, 0.0)),
         ShapeKind::Bowl => sym(BOWL_DIAMETER, BOWL_DIAMETER, BOWL_DEPTH),
         ShapeKind::PlateHoles => sym(PLATE_LENGTH, PLATE_WIDTH, PLATE_THICKNESS),
+        ShapeKind::Blade => blade_box(),
         _ => unreachable!("a new shape needs its box"),
     }
 }
@@ -134,4 +180,14 @@ fn the_hood_crown_is_as_documented() {
     assert!((crown - 0.090).abs() < 1e-12, "{crown}");
     // lowest point at the front corners
     assert!(hood_z(HOOD_LENGTH / 2.0, HOOD_WIDTH / 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn the_blade_rests_on_its_root_corner() {
+    let (lo, hi) = bbox(ShapeKind::Blade);
+    assert!(lo[2].abs() < 1e-12, "{lo:?}");
+    assert!((hi[0] - lo[0] - BLADE_SPAN).abs() < 1e-12);
+    // The root section's chord ends (the widest section, turned by 20°) set the width.
+    let width = BLADE_ROOT_CHORD * (0.5 * BLADE_TWIST).cos();
+    assert!((hi[1] - lo[1] - width).abs() < 1e-9, "{lo:?} {hi:?}");
 }

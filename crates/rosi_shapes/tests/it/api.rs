@@ -15,7 +15,8 @@ fn names_round_trip() {
             "torus",
             "hood",
             "bowl",
-            "plate-holes"
+            "plate-holes",
+            "blade"
         ]
     );
     for k in ShapeKind::ALL {

@@ -114,7 +114,7 @@ fn closed_shapes_are_watertight_consistently_oriented_and_of_the_right_genus() {
             assert_eq!(c.non_manifold_edges, 0, "{ctx}");
             assert_eq!(c.misoriented_edges, 0, "{ctx}");
             assert_eq!(c.components, 1, "{ctx}");
-            if kind == ShapeKind::Hood {
+            if !kind.is_closed() {
                 assert_eq!(c.boundary_loops, 1, "{ctx}");
                 // A disc: χ = 1.
                 assert_eq!(euler(&c, m.face_count()), 1, "{ctx}");
@@ -160,6 +160,19 @@ fn vertices_are_welded() {
 }
 
 #[test]
+fn blade_normals_point_up_within_the_twist_and_the_camber_slope() {
+    // The steepest face: the section's 25.6° edge slope (camber 12 %: 4 × 0.12 = tan) on top of
+    // the 20° twist at root and tip.
+    for t in TARGETS {
+        let m = shape(ShapeKind::Blade, t);
+        for f in m.face_ids() {
+            let n = m.face_normal(f).expect("no degenerate faces");
+            assert!(n.z > 0.68, "face {f} normal {n:?}");
+        }
+    }
+}
+
+#[test]
 fn hood_normals_point_up() {
     for t in TARGETS {
         let m = shape(ShapeKind::Hood, t);
@@ -177,7 +190,7 @@ type Creases = (ShapeKind, u32, &'static [(u32, u32)]);
 fn cad_faces_and_feature_edges() {
     // (kind, number of CAD faces, the CAD face pairs that meet at a sharp crease; all other
     // CAD borders are tangent-continuous)
-    let expect: [Creases; 6] = [
+    let expect: [Creases; 7] = [
         (ShapeKind::Demonstrator, 5, &[(0, 1), (3, 4)]),
         (
             ShapeKind::Cube,
@@ -228,6 +241,7 @@ fn cad_faces_and_feature_edges() {
                 (2, 5),
             ],
         ),
+        (ShapeKind::Blade, 1, &[]),
     ];
     for (kind, cad_count, creases) in expect {
         for t in [500, 5_000] {
