@@ -13,7 +13,9 @@
 //!    the patch is steep along `u` the planes come closer ([`raster::plane_positions`]), so
 //!    domes and cylinders are covered to their borders. Elongated patches whose planes cross
 //!    them once either way (a disc's side band) get the planes perpendicular to the shorter
-//!    side instead: strokes along the band ([`StrokeDirection`]), fewer stroke ends and links.
+//!    side instead: strokes along the band ([`StrokeDirection`]), fewer stroke ends and links,
+//!    unless a film estimate with the tool's footprint finds the strokes across clearly more
+//!    even (a tapering, twisted blade).
 //! 2. Plane/mesh intersections as polylines with surface normals, resampled at the point
 //!    spacing, offset by the stand-off along the normal (spray direction = −normal).
 //! 3. Stroke ends: extended by the overspray length past outer edges of the part (mesh
@@ -28,7 +30,9 @@
 //!    two halves of a band) are chained: each stroke runs over all of them in turn, with short
 //!    tool-off hops, so that an even stroke count no longer leaves a patch where it was
 //!    entered ([`CoverOptions::chain_gap`]).
-//! 6. Order by [`order::order`] (a TSP over the chains with four traversals each: sweep
+//! 6. Parts narrower than the spray spot ([`small`]) are covered as their enclosing box
+//!    (the planning pipeline decides, with [`CoverOptions::small_part_factor`]).
+//! 7. Order by [`order::order`] (a TSP over the chains with four traversals each: sweep
 //!    direction × start side, times the start piece of a closed ring; greedy nearest neighbour
 //!    only if it fails); transitions by [`TransitionPlanner`].
 //!
@@ -56,6 +60,7 @@ pub mod grid;
 pub mod order;
 pub mod raster;
 pub mod slice;
+pub mod small;
 pub mod transition;
 
 use rosi_cell::{TaskSettings, TransitionStrategy};
@@ -226,6 +231,10 @@ pub struct CoverOptions {
     /// leans a little towards the stroke's inside). `None`: half the tool radius;
     /// `Some(0.0)`: the raw normals. Default `None`.
     pub aim_smoothing: Option<f64>,
+    /// A part whose box across the table is at most this many spray-spot diameters (2·r of
+    /// the spray task) on both sides is covered as its enclosing box ([`small`]); 0 never.
+    /// Default 1.2. The planning pipeline applies it; [`cover`] covers the mesh it is given.
+    pub small_part_factor: f64,
     /// Patch ordering (the TSP over the chained rasters, see [`route`]).
     pub order: order::OrderOptions,
     /// Nozzle clearance in concave corners: stroke points too close to the part get their
@@ -250,6 +259,7 @@ impl Default for CoverOptions {
             max_direct_link: 2.5,
             chain_gap: 0.5,
             aim_smoothing: None,
+            small_part_factor: 1.2,
             order: order::OrderOptions::default(),
             clearance: clearance::ClearanceOptions::default(),
         }

@@ -39,6 +39,37 @@ pub fn simulate_stage(
 
 use crate::report::esc;
 
+/// Give `mesh` the patch of every face for the coating figures (an under-coated region names
+/// the patch holding most of its area): the segmentation's patch, and for a face that is not
+/// painted the patch of the nearest painted face over edge neighbours (a region on faces the
+/// segmentation left out names the patch next to it). Nothing is set when no face is painted
+/// or the lengths differ.
+pub fn set_region_patches(mesh: &mut TriMesh, patch_of_face: &[Option<rosi_core::PatchId>]) {
+    if patch_of_face.len() != mesh.face_count() {
+        return;
+    }
+    let topo = rosi_core::mesh::Topology::build(mesh);
+    let mut ids = patch_of_face.to_vec();
+    let mut front: std::collections::VecDeque<rosi_core::FaceId> =
+        mesh.face_ids().filter(|f| ids[f.idx()].is_some()).collect();
+    while let Some(f) = front.pop_front() {
+        for g in topo.neighbors(f).into_iter().flatten() {
+            if ids[g.idx()].is_none() {
+                ids[g.idx()] = ids[f.idx()];
+                front.push_back(g);
+            }
+        }
+    }
+    // A component without painted faces: the first patch.
+    let all: Option<Vec<rosi_core::PatchId>> = ids
+        .iter()
+        .map(|p| p.or_else(|| patch_of_face.iter().flatten().next().copied()))
+        .collect();
+    if let Some(all) = all {
+        let _ = mesh.set_patches(Some(all));
+    }
+}
+
 /// The figures of `report.json` (`coating`, one entry per simulated task).
 #[must_use]
 pub fn figures(c: &CellCoating) -> Vec<CoatingFigures> {
@@ -486,6 +517,10 @@ pub fn simulate_folder(out: &Path) -> Result<FolderCoating, JobError> {
     if let Some(ids) = faces.as_ref().and_then(|f| f.cad_face.clone()) {
         let _ = world.set_cad_faces(Some(ids.into_iter().map(rosi_core::CadFaceId).collect()));
     }
+    if let Some(f) = &faces {
+        let ids: Vec<_> = f.patch.iter().map(|p| p.map(rosi_core::PatchId)).collect();
+        set_region_patches(&mut world, &ids);
+    }
     let mut trajectories = Vec::new();
     for t in project.tasks.iter().filter(|t| t.enabled) {
         let p = out.join(&t.task).join("motion.json");
@@ -702,6 +737,38 @@ pub(crate) mod tests {
         let from_rapid = trajectory_from_rapid("T_ROB1", &text).unwrap();
         let (c, _) = simulate_stage(project, world, &[from_rapid]).unwrap();
         c.figures()[0].film.clone().unwrap()
+    }
+
+    #[test]
+    fn under_coated_regions_name_a_patch_also_on_faces_left_unpainted() {
+        // Regression (issue 8): the coating stage got the world mesh without patch ids, so
+        // every under-coated region in report.json said "patch": null.
+        let mut cube = generate(
+            ShapeKind::Cube,
+            &ShapeOptions::default().with_target_triangles(1200),
+        );
+        let mut w = rosi_core::Warnings::new();
+        let opts = rosi_segment::SegmentOptions {
+            table_height: Some(0.0),
+            ..Default::default()
+        };
+        let seg = rosi_segment::segment(&cube, &opts, &mut w);
+        assert!(
+            seg.patch_of_face.iter().any(Option::is_none),
+            "the bottom is unpainted"
+        );
+        set_region_patches(&mut cube, &seg.patch_of_face);
+        let ids = cube.patches().unwrap();
+        for f in cube.face_ids() {
+            match seg.patch_of_face[f.idx()] {
+                Some(p) => assert_eq!(ids[f.idx()], p),
+                // A bottom face takes the patch of a side it borders (or is a row further in).
+                None => assert!(seg.patch(ids[f.idx()]).is_some()),
+            }
+        }
+        let all_under = vec![true; cube.face_count()];
+        let r = rosi_coat::regions(&cube, &all_under, &vec![0.0; cube.face_count()]);
+        assert!(r[0].patch.is_some());
     }
 
     #[test]

@@ -444,10 +444,12 @@ pub fn plan(
             .filter(|t| t.enabled)
             .map(rosi_cover::ToolParams::from_task)
             .collect();
+        let small = small_part_box(project, &world, &cover_opts, &mut warnings);
         let (rasters, clearance) = timer.run(Stage::Cover, || {
+            let (surface, surface_seg) = small.as_ref().map_or((&world, &seg), |(m, s)| (m, s));
             let mut r: Vec<_> = tools
                 .iter()
-                .map(|t| rosi_cover::rasters(&world, &seg, t, &cover_opts))
+                .map(|t| rosi_cover::rasters(surface, surface_seg, t, &cover_opts))
                 .collect();
             // Gun clearance in concave corners (the figures go into the feasibility check).
             let clear: Vec<crate::feasibility::TaskClearance> = r
@@ -462,7 +464,7 @@ pub fn plan(
                 .collect();
             Ok(((r, clear), StageStatus::Done))
         })?;
-        (seg, (rasters, tools, cover_opts, clearance))
+        (seg, (rasters, tools, cover_opts, clearance, small))
     };
     // The coverage path of every enabled task, for the motion stage.
     let mut paths: Vec<rosi_core::path::TaskPath> = timer.run(Stage::Order, || {
@@ -470,11 +472,21 @@ pub fn plan(
             let key = rosi_io::paths_file::WorkpieceKey::new(&mesh, &wobj);
             return load_paths(f, &key, project);
         }
-        let (r, tools, o, _) = &rasters;
+        let (r, tools, o, _, small) = &rasters;
+        let surface = small.as_ref().map_or(&world, |(m, _)| m);
         let p = r
             .iter()
             .zip(tools)
-            .map(|(r, t)| rosi_cover::route(&world, r, t, o, &mut warnings))
+            .map(|(r, t)| {
+                let mut path = rosi_cover::route(surface, r, t, o, &mut warnings);
+                if small.is_some() {
+                    // The strokes belong to the box's sides, not to the part's patches.
+                    for s in &mut path.segments {
+                        s.patch = None;
+                    }
+                }
+                path
+            })
             .collect();
         Ok((p, StageStatus::Done))
     })?;
@@ -545,7 +557,9 @@ pub fn plan(
                 },
             ));
         }
-        crate::coating::simulate_stage(project, &world, &trajectories).map(|(c, s)| (Some(c), s))
+        let mut part = world.clone();
+        crate::coating::set_region_patches(&mut part, &segmentation.patch_of_face);
+        crate::coating::simulate_stage(project, &part, &trajectories).map(|(c, s)| (Some(c), s))
     })?;
     let rapid = timer.run(Stage::Export, || {
         if opts.check_only {
@@ -812,6 +826,45 @@ pub fn set_cad_borders(mesh: &mut TriMesh, edits: &rosi_cell::MeshEdits, warning
             );
         }
     }
+}
+
+/// The enclosing box to spray a small part as ([`rosi_cover::small`]): when the first enabled
+/// spray task's spot (2·r) is at least `1 / small_part_factor` of both of the part's sides
+/// across the table. A warning tells the user.
+fn small_part_box(
+    project: &Project,
+    world: &TriMesh,
+    opts: &rosi_cover::CoverOptions,
+    warnings: &mut Warnings,
+) -> Option<(TriMesh, rosi_segment::Segmentation)> {
+    let spray = project
+        .tasks
+        .iter()
+        .find(|t| t.enabled && t.process == rosi_cell::Process::Spray)?;
+    let spot = 2.0 * spray.tool_radius;
+    if !rosi_cover::small::is_small_part(world, &opts.up, spot, opts.small_part_factor) {
+        return None;
+    }
+    let b = rosi_cover::small::enclosing_box(world, &opts.up, opts.floor, opts.point_spacing)?;
+    let bb = b.0.bounding_box()?;
+    let size = bb.max - bb.min;
+    warnings.push(
+        rosi_cover::STAGE,
+        "small-part",
+        format!(
+            "the part ({:.0} × {:.0} × {:.0} mm) is at most {:.1} spray spots ({:.0} mm) wide \
+             across the table: it is sprayed and dried as its enclosing box, in parallel \
+             strokes from above and from each side over its whole outline, instead of a \
+             raster per patch (its patches are smaller than the spot and every raster would \
+             coat the whole part)",
+            size.x * 1e3,
+            size.y * 1e3,
+            size.z * 1e3,
+            opts.small_part_factor,
+            spot * 1e3
+        ),
+    );
+    Some(b)
 }
 
 /// The table normal and the height of the table top along it (world frame).

@@ -354,3 +354,47 @@ fn skipped_cad_faces_are_left_unpainted_and_listed_per_face() {
     let planned = std::fs::read_to_string(t.join("o/project.toml")).unwrap();
     assert!(planned.contains("skip_cad_faces = [5]"), "{planned}");
 }
+
+#[test]
+fn a_part_narrower_than_the_spot_is_sprayed_as_its_box() {
+    // Regression (issue 8): a 64 × 105 mm housing under the 100 mm spot split into 54 patches
+    // of a few cm², each with its own raster coating the whole part: mean film 210 µm for the
+    // 52 µm target, CV 63 %. An 80 mm cube (the built-in one at 0.4 scale) stands for such a
+    // part here: sprayed as its enclosing box, its film is near the target.
+    let t = TestDir::new();
+    t.run(&["new", "p.toml"]).expect_code(0);
+    let p = String::from_utf8(t.read("p.toml"))
+        .unwrap()
+        .replacen("shape = \"demonstrator\"", "shape = \"cube\"", 1)
+        .replacen("triangles = 20000", "triangles = 3000\nscale = 0.4", 1);
+    std::fs::write(t.join("small.toml"), p).unwrap();
+    t.run(&[
+        "plan",
+        "--project",
+        "small.toml",
+        "--out",
+        "o",
+        "--reproducible",
+    ])
+    .expect_code(0);
+    let rep = t.json("o/report.json");
+    let warned = rep["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w["code"] == "small-part");
+    assert!(warned, "{}", rep["warnings"]);
+    let film = &rep["coating"][0]["film"];
+    let (mean, target) = (
+        film["mean_um"].as_f64().unwrap(),
+        film["target_um"].as_f64().unwrap(),
+    );
+    assert!((mean / target - 1.0).abs() < 0.2, "{film}");
+    assert!(film["cv_percent"].as_f64().unwrap() < 15.0, "{film}");
+    assert!(film["coverage_percent"].as_f64().unwrap() > 99.5, "{film}");
+    // The strokes belong to the box's sides, not to the cube's patches.
+    let paths = t.json("o/paths.json");
+    for s in paths["paths"][0]["segments"].as_array().unwrap() {
+        assert!(s["patch"].is_null(), "{}", s["patch"]);
+    }
+}
