@@ -610,7 +610,8 @@ fn greedy_from(
 pub struct PathFigures {
     /// RAPID task name.
     pub task: String,
-    /// Patches with strokes.
+    /// Patches with strokes (0 for a small part covered as its enclosing box: its strokes
+    /// belong to the box's sides, see [`small`]).
     pub patches: usize,
     /// Strokes.
     pub strokes: usize,
