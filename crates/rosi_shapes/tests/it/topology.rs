@@ -160,25 +160,16 @@ fn vertices_are_welded() {
 }
 
 #[test]
-fn blade_normals_point_up_within_the_twist_and_the_camber_slope() {
-    // The steepest face: the section's 25.6° edge slope (camber 12 %: 4 × 0.12 = tan) on top of
-    // the 20° twist at root and tip.
-    for t in TARGETS {
-        let m = shape(ShapeKind::Blade, t);
-        for f in m.face_ids() {
-            let n = m.face_normal(f).expect("no degenerate faces");
-            assert!(n.z > 0.68, "face {f} normal {n:?}");
-        }
-    }
-}
-
-#[test]
-fn hood_normals_point_up() {
-    for t in TARGETS {
-        let m = shape(ShapeKind::Hood, t);
-        for f in m.face_ids() {
-            let n = m.face_normal(f).expect("no degenerate faces");
-            assert!(n.z > 0.9, "face {f} normal {n:?}");
+fn sheet_normals_point_up() {
+    // The blade's steepest face: the section's 25.6° edge slope (camber 12 %: 4 × 0.12 = tan)
+    // on top of the 20° twist at root and tip.
+    for (kind, min_z) in [(ShapeKind::Hood, 0.9), (ShapeKind::Blade, 0.68)] {
+        for t in TARGETS {
+            let m = shape(kind, t);
+            for f in m.face_ids() {
+                let n = m.face_normal(f).expect("no degenerate faces");
+                assert!(n.z > min_z, "{kind} at {t}: face {f} normal {n:?}");
+            }
         }
     }
 }
