@@ -61,26 +61,8 @@ pub fn run_paths(args: &PathsArgs) -> anyhow::Result<ExitCode> {
         &rosi_job::pipeline::segment_options(&project),
         &mut warnings,
     );
-    let (up, table) = rosi_job::pipeline::table_frame(&project);
-    let opts = rosi_cover::CoverOptions {
-        up,
-        floor: Some(table),
-        ..Default::default()
-    };
-    let paths: Vec<rosi_core::path::TaskPath> = project
-        .tasks
-        .iter()
-        .filter(|t| t.enabled)
-        .map(|t| {
-            rosi_cover::cover(
-                &world,
-                &seg,
-                &rosi_cover::ToolParams::from_task(t),
-                &opts,
-                &mut warnings,
-            )
-        })
-        .collect();
+    let plan = rosi_job::pipeline::cover_rasters(&project, &world, &seg, &mut warnings);
+    let paths = rosi_job::pipeline::route_paths(&world, &plan, &mut warnings);
     for w in warnings.items() {
         eprintln!("warning: [{}] {}", w.stage, w.message);
     }

@@ -427,68 +427,26 @@ pub fn plan(
         Ok((r, StageStatus::Done))
     })?;
 
-    let (segmentation, rasters) = {
-        let (up, table) = table_frame(project);
-        let seg = timer.run(Stage::Segment, || {
-            let s = rosi_segment::segment(&world, &segment_options(project), &mut warnings);
-            Ok((s, StageStatus::Done))
-        })?;
-        let cover_opts = rosi_cover::CoverOptions {
-            up,
-            floor: Some(table),
-            ..Default::default()
-        };
-        let tools: Vec<rosi_cover::ToolParams> = project
-            .tasks
-            .iter()
-            .filter(|t| t.enabled)
-            .map(rosi_cover::ToolParams::from_task)
-            .collect();
-        let small = small_part_box(project, &world, &cover_opts, &mut warnings);
-        let (rasters, clearance) = timer.run(Stage::Cover, || {
-            let (surface, surface_seg) = small.as_ref().map_or((&world, &seg), |(m, s)| (m, s));
-            let mut r: Vec<_> = tools
-                .iter()
-                .map(|t| rosi_cover::rasters(surface, surface_seg, t, &cover_opts))
-                .collect();
-            // Gun clearance in concave corners (the figures go into the feasibility check).
-            let clear: Vec<crate::feasibility::TaskClearance> = r
-                .iter_mut()
-                .zip(&tools)
-                .map(|(r, t)| crate::feasibility::TaskClearance {
-                    task: t.task.clone(),
-                    figures: rosi_cover::keep_clear(&world, r, t, &cover_opts, &mut warnings),
-                    stroke_spacing: t.spacing(),
-                    point_spacing: cover_opts.point_spacing,
-                })
-                .collect();
-            Ok(((r, clear), StageStatus::Done))
-        })?;
-        (seg, (rasters, tools, cover_opts, clearance, small))
-    };
+    let segmentation = timer.run(Stage::Segment, || {
+        let s = rosi_segment::segment(&world, &segment_options(project), &mut warnings);
+        Ok((s, StageStatus::Done))
+    })?;
+    let rasters = timer.run(Stage::Cover, || {
+        Ok((
+            cover_rasters(project, &world, &segmentation, &mut warnings),
+            StageStatus::Done,
+        ))
+    })?;
     // The coverage path of every enabled task, for the motion stage.
     let mut paths: Vec<rosi_core::path::TaskPath> = timer.run(Stage::Order, || {
         if let Some(f) = &opts.paths_file {
             let key = rosi_io::paths_file::WorkpieceKey::new(&mesh, &wobj);
             return load_paths(f, &key, project);
         }
-        let (r, tools, o, _, small) = &rasters;
-        let surface = small.as_ref().map_or(&world, |(m, _)| m);
-        let p = r
-            .iter()
-            .zip(tools)
-            .map(|(r, t)| {
-                let mut path = rosi_cover::route(surface, r, t, o, &mut warnings);
-                if small.is_some() {
-                    // The strokes belong to the box's sides, not to the part's patches.
-                    for s in &mut path.segments {
-                        s.patch = None;
-                    }
-                }
-                path
-            })
-            .collect();
-        Ok((p, StageStatus::Done))
+        Ok((
+            route_paths(&world, &rasters, &mut warnings),
+            StageStatus::Done,
+        ))
     })?;
 
     // The configuration searches, reused by the levelling (same targets, new speeds).
@@ -534,7 +492,7 @@ pub fn plan(
         world: &world,
         segmentation: &segmentation,
         reach: &reach,
-        clearance: &rasters.3,
+        clearance: &rasters.clearance,
         paths: &paths,
         plans: &cell.robots,
         blocked: &blocked,
@@ -828,10 +786,95 @@ pub fn set_cad_borders(mesh: &mut TriMesh, edits: &rosi_cell::MeshEdits, warning
     }
 }
 
+/// The rasters of every enabled task on the world-frame part (the cover stage): on the part's
+/// patches, or on its enclosing box for a small part ([`small_part_box`]), with the gun
+/// clearance kept in concave corners.
+#[derive(Clone, Debug)]
+pub struct CoverPlan {
+    /// The tools of the enabled tasks, in task order.
+    pub tools: Vec<rosi_cover::ToolParams>,
+    /// The options the rasters were made with.
+    pub opts: rosi_cover::CoverOptions,
+    /// The enclosing box and its sides' segmentation, for a small part.
+    pub small: Option<(TriMesh, rosi_segment::Segmentation)>,
+    /// The rasters of every tool.
+    pub rasters: Vec<Vec<rosi_cover::PatchRaster>>,
+    /// What the clearance pass did per task (for the feasibility check).
+    pub clearance: Vec<crate::feasibility::TaskClearance>,
+}
+
+/// The cover stage: [`CoverPlan`] for `project` on `world` segmented as `seg`.
+pub fn cover_rasters(
+    project: &Project,
+    world: &TriMesh,
+    seg: &rosi_segment::Segmentation,
+    warnings: &mut Warnings,
+) -> CoverPlan {
+    let (up, table) = table_frame(project);
+    let opts = rosi_cover::CoverOptions {
+        up,
+        floor: Some(table),
+        ..Default::default()
+    };
+    let tools: Vec<rosi_cover::ToolParams> = project
+        .tasks
+        .iter()
+        .filter(|t| t.enabled)
+        .map(rosi_cover::ToolParams::from_task)
+        .collect();
+    let small = small_part_box(project, world, &opts, warnings);
+    let (surface, surface_seg) = small.as_ref().map_or((world, seg), |(m, s)| (m, s));
+    let mut rasters: Vec<_> = tools
+        .iter()
+        .map(|t| rosi_cover::rasters(surface, surface_seg, t, &opts))
+        .collect();
+    let clearance = rasters
+        .iter_mut()
+        .zip(&tools)
+        .map(|(r, t)| crate::feasibility::TaskClearance {
+            task: t.task.clone(),
+            figures: rosi_cover::keep_clear(world, r, t, &opts, warnings),
+            stroke_spacing: t.spacing(),
+            point_spacing: opts.point_spacing,
+        })
+        .collect();
+    CoverPlan {
+        tools,
+        opts,
+        small,
+        rasters,
+        clearance,
+    }
+}
+
+/// The order stage: the coverage path of every task of `plan` (its rasters ordered and
+/// linked, [`rosi_cover::route`]). A small part's strokes belong to its box's sides, not to
+/// the part's patches: their patch is `None`.
+pub fn route_paths(
+    world: &TriMesh,
+    plan: &CoverPlan,
+    warnings: &mut Warnings,
+) -> Vec<rosi_core::path::TaskPath> {
+    let surface = plan.small.as_ref().map_or(world, |(m, _)| m);
+    plan.rasters
+        .iter()
+        .zip(&plan.tools)
+        .map(|(r, t)| {
+            let mut path = rosi_cover::route(surface, r, t, &plan.opts, warnings);
+            if plan.small.is_some() {
+                for s in &mut path.segments {
+                    s.patch = None;
+                }
+            }
+            path
+        })
+        .collect()
+}
+
 /// The enclosing box to spray a small part as ([`rosi_cover::small`]): when the first enabled
 /// spray task's spot (2·r) is at least `1 / small_part_factor` of both of the part's sides
 /// across the table. A warning tells the user.
-fn small_part_box(
+pub fn small_part_box(
     project: &Project,
     world: &TriMesh,
     opts: &rosi_cover::CoverOptions,
