@@ -64,6 +64,15 @@ pub(crate) struct Projector {
 /// Steps of the local walk of [`Projector::onto_region_near`] before it gives up.
 const WALK_STEPS: usize = 8;
 
+/// A barycentric weight up to this counts as on the face's side (the closest point lies on an
+/// edge or a corner), in [`Projector::onto_region_near`].
+const INTERIOR_MARGIN: f64 = 1e-9;
+
+/// [`Projector::onto_region_near`] settles on one face (or on the faces across one edge) only
+/// for a point within this fraction of the face's shortest edge; farther out another face of
+/// the neighbourhood may be nearer, and every face at its corners is looked at.
+const NEAR_FRACTION: f64 = 0.25;
+
 impl Projector {
     pub(crate) fn new(
         pos: &[Point3],
@@ -160,26 +169,51 @@ impl Projector {
         if (cur as usize) < self.tris.len() && self.tri_region[cur as usize] == region {
             let (mut d2, mut q) = self.on_tri(p, cur);
             for _ in 0..WALK_STEPS {
+                let t = self.tris[cur as usize];
+                let [a, b, c] = t.map(|v| self.pos[v as usize]);
+                let e2 = |x: &Point3, y: &Point3| (x - y).norm_squared();
+                let (shortest, longest) = {
+                    let l = [e2(&a, &b), e2(&b, &c), e2(&c, &a)];
+                    (l[0].min(l[1]).min(l[2]), l[0].max(l[1]).max(l[2]))
+                };
+                // The common case: the point projects into the face's interior from close by
+                // (a smoothing step moves a vertex within its tangent plane), where no other
+                // face of the neighbourhood can be nearer: done after one face.
+                let w = barycentric(&q, &a, &b, &c);
+                let on_side = w.map(|x| x <= INTERIOR_MARGIN);
+                let sides = on_side.iter().filter(|&&z| z).count();
+                if sides == 0 && d2 <= NEAR_FRACTION * NEAR_FRACTION * shortest {
+                    return Some(self.found(cur, q));
+                }
+                // On an edge: the faces across it; at a corner or farther out: every face at
+                // the face's corners.
                 let mut next = (cur, d2, q);
-                for &v in &self.tris[cur as usize] {
-                    let (lo, hi) = (self.voff[v as usize], self.voff[v as usize + 1]);
-                    for &t in &self.vtris[lo as usize..hi as usize] {
-                        if t == cur || self.tri_region[t as usize] != region {
-                            continue;
+                let consider = |f: u32, next: &mut (u32, f64, Point3)| {
+                    if f == cur || self.tri_region[f as usize] != region {
+                        return;
+                    }
+                    let (dt, qt) = self.on_tri(p, f);
+                    if dt < next.1 || (dt == next.1 && f < next.0) {
+                        *next = (f, dt, qt);
+                    }
+                };
+                if sides == 1 && d2 <= NEAR_FRACTION * NEAR_FRACTION * shortest {
+                    let k = on_side.iter().position(|&z| z).unwrap_or(0);
+                    let (u, v) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                    for &f in self.faces_at(u) {
+                        if self.tris[f as usize].contains(&v) {
+                            consider(f, &mut next);
                         }
-                        let (dt, qt) = self.on_tri(p, t);
-                        if dt < next.1 || (dt == next.1 && t < next.0) {
-                            next = (t, dt, qt);
+                    }
+                } else {
+                    for &v in &t {
+                        for &f in self.faces_at(v) {
+                            consider(f, &mut next);
                         }
                     }
                 }
                 if next.0 == cur {
-                    let [a, b, c] = self.tris[cur as usize].map(|v| self.pos[v as usize]);
-                    let e2 = (b - a)
-                        .norm_squared()
-                        .max((c - b).norm_squared())
-                        .max((a - c).norm_squared());
-                    if d2 <= e2 {
+                    if d2 <= longest {
                         return Some(self.found(cur, q));
                     }
                     break;
@@ -188,6 +222,12 @@ impl Projector {
             }
         }
         self.onto_region(p, region)
+    }
+
+    /// The input faces at input vertex `v`.
+    fn faces_at(&self, v: u32) -> &[u32] {
+        let (lo, hi) = (self.voff[v as usize], self.voff[v as usize + 1]);
+        &self.vtris[lo as usize..hi as usize]
     }
 
     /// The closest point to `p` on the input feature line `chain` and the target edge length
