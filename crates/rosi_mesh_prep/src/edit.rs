@@ -154,11 +154,13 @@ impl Projector {
     }
 
     /// [`Projector::onto_region`] for a point that moved a little from input face `hint`: a
-    /// walk over the input faces sharing a vertex with the current one, to the nearest, until
-    /// the current face is the nearest of its neighbourhood and the point lies closer to it
-    /// than its longest edge; the tree search when the walk does not settle so (a smoothing
-    /// step moves a vertex by a fraction of an edge, so the walk takes a step or two where the
-    /// tree search opens every box around the point).
+    /// walk over the input faces, to the nearest, until the current face is the nearest of its
+    /// neighbourhood and the point lies closer to it than its longest edge; the tree search
+    /// when the walk does not settle so (a smoothing step moves a vertex by a fraction of an
+    /// edge, so the walk takes a step or two where the tree search opens every box around the
+    /// point). The neighbourhood of a point within [`NEAR_FRACTION`] of the face's shortest
+    /// edge: none when it projects into the face's interior, the faces across the edge it
+    /// projects onto; otherwise (a corner, or farther out) every face at the face's corners.
     pub(crate) fn onto_region_near(
         &self,
         p: &Point3,
