@@ -544,6 +544,20 @@ pub fn plan(
         &prepared_stats,
         repair_report,
     );
+    if opts.reproducible {
+        // The CAD import's phase times too: `null`, like every timing of a reproducible run.
+        if let Some(times) = rep
+            .workpiece
+            .cad
+            .as_mut()
+            .and_then(|c| c.get_mut("times"))
+            .and_then(serde_json::Value::as_object_mut)
+        {
+            times
+                .values_mut()
+                .for_each(|v| *v = serde_json::Value::Null);
+        }
+    }
     rep.reach = reach.iter().map(report::ReachFigures::from_reach).collect();
     rep.remesh = remesh_report
         .as_ref()

@@ -113,6 +113,32 @@ fn reproducible_runs_are_byte_identical_and_the_written_project_reproduces_them(
 }
 
 #[test]
+fn reproducible_runs_of_a_cad_file_are_byte_identical() {
+    // Regression: the CAD import's phase times stayed in report.json under --reproducible.
+    let t = TestDir::new();
+    let igs = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../rosi_cad/tests/fixtures/sphere_brep.igs"
+    );
+    for out in ["a", "b"] {
+        t.run(&["plan", "--workpiece", igs, "--out", out, "--reproducible"])
+            .expect_code(0);
+    }
+    let rep = t.json("a/report.json");
+    assert!(
+        rep["workpiece"]["cad"]["times"]["read_s"].is_null(),
+        "{}",
+        rep["workpiece"]["cad"]
+    );
+    for f in OUT_FILES {
+        assert!(
+            t.read(&format!("a/{f}")) == t.read(&format!("b/{f}")),
+            "{f} differs"
+        );
+    }
+}
+
+#[test]
 fn plan_a_mesh_file_from_shape() {
     let t = TestDir::new();
     t.run(&["shape", "cube", "--triangles", "1200", "-o", "cube.stl"])
