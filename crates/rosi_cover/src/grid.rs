@@ -101,16 +101,10 @@ impl PointGrid {
     #[must_use]
     pub fn new(points: impl IntoIterator<Item = Point3>, radius: f64) -> Self {
         let points: Vec<Point3> = points.into_iter().collect();
-        let bbox = points.iter().skip(1).fold(
-            Aabb {
-                min: points.first().copied().unwrap_or_else(Point3::origin),
-                max: points.first().copied().unwrap_or_else(Point3::origin),
-            },
-            |mut b, p| {
-                b.grow(p);
-                b
-            },
-        );
+        let bbox = Aabb::from_points(&points).unwrap_or(Aabb {
+            min: Point3::origin(),
+            max: Point3::origin(),
+        });
         let mut buckets = Buckets::new(bbox, 0.5 * radius, points.len());
         for (i, p) in points.iter().enumerate() {
             buckets.insert(p, p, u32::try_from(i).unwrap_or(u32::MAX));

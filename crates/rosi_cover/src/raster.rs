@@ -426,9 +426,7 @@ impl RasterContext<'_> {
             .iter()
             .filter_map(|&f| {
                 let n = self.mesh.face_normal(f)?;
-                let [a, b, c] = self.mesh.triangle(f);
-                let centroid = Point3::from((a.coords + b.coords + c.coords) / 3.0);
-                Some((centroid, n, self.mesh.face_area(f)))
+                Some((self.mesh.face_centroid(f), n, self.mesh.face_area(f)))
             })
             .collect();
         let grid = PointGrid::new(faces.iter().map(|f| f.0), reach);
