@@ -154,15 +154,15 @@ impl MeshStats {
                 a == b || b == c || a == c || mesh.face_normal_scaled(f).norm_squared() == 0.0
             })
             .count();
-        ratios.par_sort_unstable_by(f64::total_cmp);
         let quality = if ratios.is_empty() {
             QualityStats::default()
         } else {
+            let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
             QualityStats {
-                min: ratios[0],
-                p5: percentile_sorted(&ratios, 0.05),
-                median: percentile_sorted(&ratios, 0.5),
-                mean: ratios.iter().sum::<f64>() / ratios.len() as f64,
+                min: ratios.iter().copied().fold(f64::INFINITY, f64::min),
+                p5: percentile(&mut ratios, 0.05),
+                median: percentile(&mut ratios, 0.5),
+                mean,
             }
         };
 
@@ -220,18 +220,24 @@ pub fn radius_ratio(mesh: &TriMesh, f: FaceId) -> f64 {
     (4.0 * prod / abc).clamp(0.0, 0.5)
 }
 
-/// Linear-interpolation percentile (as numpy's default) of sorted data; `q` in [0, 1].
-fn percentile_sorted(sorted: &[f64], q: f64) -> f64 {
-    let pos = q * (sorted.len() - 1) as f64;
+/// Linear-interpolation percentile (as numpy's default) of non-empty `data`, `q` in [0, 1]:
+/// the two order statistics around it by selection (the data are reordered), not a sort.
+fn percentile(data: &mut [f64], q: f64) -> f64 {
+    let pos = q * (data.len() - 1) as f64;
     #[expect(
         clippy::cast_possible_truncation,
         clippy::cast_sign_loss,
         reason = "0 ≤ pos < len"
     )]
     let lo = pos.floor() as usize;
-    let hi = (lo + 1).min(sorted.len() - 1);
+    let (_, &mut at_lo, above) = data.select_nth_unstable_by(lo, f64::total_cmp);
+    let at_hi = above.iter().copied().fold(f64::INFINITY, f64::min);
     let t = pos - lo as f64;
-    sorted[lo] + (sorted[hi] - sorted[lo]) * t
+    if t > 0.0 && at_hi.is_finite() {
+        at_lo + (at_hi - at_lo) * t
+    } else {
+        at_lo
+    }
 }
 
 #[cfg(test)]
@@ -271,9 +277,12 @@ mod tests {
 
     #[test]
     fn percentile_matches_numpy_linear() {
-        let d = [1.0, 2.0, 3.0, 4.0, 10.0];
-        assert_eq!(percentile_sorted(&d, 0.5), 3.0);
-        // numpy.percentile([1,2,3,4,10], 5) = 1.2
-        assert!((percentile_sorted(&d, 0.05) - 1.2).abs() < 1e-12);
+        let mut d = [10.0, 2.0, 4.0, 1.0, 3.0];
+        assert_eq!(percentile(&mut d, 0.5), 3.0);
+        // numpy.percentile([1,2,3,4,10], 5) = 1.2, 90 → 7.6, 100 → 10
+        assert!((percentile(&mut d, 0.05) - 1.2).abs() < 1e-12);
+        assert!((percentile(&mut d, 0.9) - 7.6).abs() < 1e-12);
+        assert_eq!(percentile(&mut d, 1.0), 10.0);
+        assert_eq!(percentile(&mut [5.0], 0.05), 5.0);
     }
 }

@@ -285,6 +285,18 @@ impl Topology {
         if star.len() <= 1 {
             return star.len();
         }
+        if self.fan_walk_covers(v, star) {
+            return 1;
+        }
+        self.fan_count_exact(v)
+    }
+
+    /// [`Topology::fan_count`] by a union-find over the star of `v` (the slow path).
+    fn fan_count_exact(&self, v: VertexId) -> usize {
+        let star = self.vertex_faces(v);
+        if star.len() <= 1 {
+            return star.len();
+        }
         // Local union-find over the faces of the star, joined across edges incident to v.
         let mut parent: Vec<usize> = (0..star.len()).collect();
         fn root(p: &mut [usize], mut i: usize) -> usize {
@@ -317,6 +329,51 @@ impl Topology {
         (0..star.len())
             .filter(|&i| root(&mut parent, i) == i)
             .count()
+    }
+
+    /// Whether a walk around `v` from the first face of its `star`, across the edges at `v`
+    /// that join exactly two faces, reaches every face of the star (then they form one fan).
+    /// Every face has two edges at `v` and every such edge at most one neighbour, so the walk is
+    /// a path or a cycle and counts each face once; `false` sends [`Topology::fan_count`] to
+    /// the exact count.
+    fn fan_walk_covers(&self, v: VertexId, star: &[FaceId]) -> bool {
+        // The neighbours of `f` across its two edges at `v`.
+        let across = |f: FaceId| {
+            let fv = self.faces[f.idx()];
+            let c = (0..3).find(|&c| fv[c] == v)?;
+            let nb = self.face_neighbors[f.idx()];
+            Some((nb[c], nb[(c + 2) % 3]))
+        };
+        let f0 = star[0];
+        let Some((first, second)) = across(f0) else {
+            return false;
+        };
+        if first.is_some() && first == second {
+            return false;
+        }
+        let mut seen = 1;
+        for start in [first, second] {
+            let (mut prev, mut cur) = (f0, start);
+            while let Some(f) = cur {
+                if f == f0 {
+                    return seen == star.len();
+                }
+                seen += 1;
+                if seen > star.len() {
+                    return false;
+                }
+                let Some((x, y)) = across(f) else {
+                    return false;
+                };
+                cur = match (x, y) {
+                    (Some(x), y) if x == prev => y,
+                    (x, Some(y)) if y == prev => x,
+                    _ => return false,
+                };
+                prev = f;
+            }
+        }
+        seen == star.len()
     }
 
     /// The valence (number of distinct edges) of every vertex.
@@ -524,6 +581,78 @@ mod tests {
         assert_eq!(t.non_manifold_vertices(), vec![VertexId(0)]);
         assert_eq!(t.components().1, 2);
         assert_eq!(t.boundary_loops().len(), 2);
+    }
+
+    #[test]
+    fn two_closed_cones_meeting_at_their_tips_make_the_tip_non_manifold() {
+        // Every edge has two faces, yet the tip's faces form two fans (closed cycles).
+        let mut pos = vec![Point3::new(0.0, 0.0, 0.0)];
+        let mut faces = Vec::new();
+        for (side, z) in [(0u32, 1.0), (1, -1.0)] {
+            let b = 1 + 4 * side;
+            for k in 0..3 {
+                let a = std::f64::consts::TAU * f64::from(k) / 3.0;
+                pos.push(Point3::new(a.cos(), a.sin(), z));
+            }
+            pos.push(Point3::new(0.0, 0.0, 2.0 * z));
+            for k in 0..3 {
+                let (u, w) = (b + k, b + (k + 1) % 3);
+                if side == 0 {
+                    faces.push([0, u, w]);
+                    faces.push([w, u, b + 3]);
+                } else {
+                    faces.push([0, w, u]);
+                    faces.push([u, w, b + 3]);
+                }
+            }
+        }
+        let m = TriMesh::from_arrays(pos, faces).unwrap();
+        let t = Topology::build(&m);
+        assert!(t.boundary_edges().is_empty() && t.non_manifold_edges().is_empty());
+        assert_eq!(t.fan_count(VertexId(0)), 2);
+        assert_eq!(t.non_manifold_vertices(), vec![VertexId(0)]);
+        for v in 1..m.vertex_count() {
+            assert_eq!(t.fan_count(VertexId::from_idx(v)), 1, "vertex {v}");
+        }
+    }
+
+    #[test]
+    fn the_fan_walk_agrees_with_the_union_find() {
+        // A grid with a slit, a bow tie and an edge of three faces.
+        let n = 6u32;
+        let mut pos = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                pos.push(Point3::new(f64::from(i), f64::from(j), 0.0));
+            }
+        }
+        let id = |i: u32, j: u32| j * (n + 1) + i;
+        let mut faces = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                faces.push([a, b, c]);
+                // The slit: the faces left of x = 3 in row 2 miss their upper triangle.
+                if !(j == 2 && i < 3) {
+                    faces.push([a, c, d]);
+                }
+            }
+        }
+        let tip = u32::try_from(pos.len()).unwrap();
+        pos.push(Point3::new(-1.0, -1.0, 0.0));
+        pos.push(Point3::new(-1.0, 0.0, 1.0));
+        faces.push([id(0, 0), tip, tip + 1]);
+        pos.push(Point3::new(3.0, 3.0, 1.0));
+        faces.push([id(3, 3), id(4, 3), tip + 2]);
+        let m = TriMesh::from_arrays(pos, faces).unwrap();
+        let t = Topology::build(&m);
+        let mut many = 0;
+        for v in 0..m.vertex_count() {
+            let v = VertexId::from_idx(v);
+            assert_eq!(t.fan_count(v), t.fan_count_exact(v), "vertex {v:?}");
+            many += usize::from(t.fan_count(v) > 1);
+        }
+        assert!(many >= 1, "the bow tie at the corner");
     }
 
     #[test]
