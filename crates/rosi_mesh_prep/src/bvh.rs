@@ -1,7 +1,8 @@
-//! A small bounding-volume hierarchy for closest-point queries (median split on the longest
-//! axis of the centroid box, leaves of up to [`LEAF`] primitives), and the closest-point
-//! routines for triangles and segments.
+//! A small bounding-volume hierarchy for closest-point queries (primitives in Morton order of
+//! their box centres, halved recursively, leaves of up to [`LEAF`] primitives), and the
+//! closest-point routines for triangles and segments.
 
+use rayon::prelude::*;
 use rosi_core::math::Point3;
 
 const LEAF: usize = 4;
@@ -26,11 +27,42 @@ pub(crate) struct Bvh {
 impl Bvh {
     /// Build over `boxes[i] = (lo, hi)`; primitive ids are the indices.
     pub(crate) fn build(boxes: &[(Point3, Point3)]) -> Self {
-        let mut prims: Vec<u32> = (0..u32::try_from(boxes.len()).unwrap_or(u32::MAX)).collect();
-        let mut nodes = Vec::with_capacity(2 * boxes.len() / LEAF + 1);
-        if !prims.is_empty() {
-            build_rec(boxes, &mut prims, 0, &mut nodes);
+        if boxes.is_empty() {
+            return Self::default();
         }
+        // Primitives in Morton order of their box centres (ties by id), then halved
+        // recursively: neighbours in the order are neighbours in space.
+        let centre = |(a, b): &(Point3, Point3)| Point3::from((a.coords + b.coords) * 0.5);
+        let (mut lo, mut hi) = (
+            Point3::from([f64::INFINITY; 3]),
+            Point3::from([f64::NEG_INFINITY; 3]),
+        );
+        for b in boxes {
+            let c = centre(b);
+            lo = lo.inf(&c);
+            hi = hi.sup(&c);
+        }
+        let ext = hi - lo;
+        let scale = ext.map(|e| if e > 0.0 { MORTON_CELLS / e } else { 0.0 });
+        let mut order: Vec<(u64, u32)> = boxes
+            .par_iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let c = centre(b) - lo;
+                #[expect(
+                    clippy::cast_possible_truncation,
+                    clippy::cast_sign_loss,
+                    reason = "clamped to the 21-bit grid; ids fit in u32"
+                )]
+                let cell = |k: usize| (c[k] * scale[k]).clamp(0.0, MORTON_CELLS - 1.0) as u64;
+                #[expect(clippy::cast_possible_truncation, reason = "ids fit in u32")]
+                (morton(cell(0), cell(1), cell(2)), i as u32)
+            })
+            .collect();
+        order.par_sort_unstable();
+        let prims: Vec<u32> = order.into_iter().map(|(_, i)| i).collect();
+        let mut nodes = Vec::with_capacity(2 * boxes.len() / LEAF + 1);
+        build_rec(boxes, &prims, 0, &mut nodes);
         Self { nodes, prims }
     }
 
@@ -83,57 +115,67 @@ impl Bvh {
     }
 }
 
-fn build_rec(boxes: &[(Point3, Point3)], prims: &mut [u32], offset: usize, nodes: &mut Vec<Node>) {
-    let (mut lo, mut hi) = (
-        Point3::from([f64::INFINITY; 3]),
-        Point3::from([f64::NEG_INFINITY; 3]),
-    );
-    let (mut clo, mut chi) = (lo, hi);
-    for &i in prims.iter() {
-        let (a, b) = &boxes[i as usize];
-        lo = lo.inf(a);
-        hi = hi.sup(b);
-        let c = Point3::from((a.coords + b.coords) * 0.5);
-        clo = clo.inf(&c);
-        chi = chi.sup(&c);
+/// Cells per axis of the Morton grid (21 bits).
+const MORTON_CELLS: f64 = 2_097_152.0;
+
+/// The 63-bit Morton code of grid cell (x, y, z), each below 2²¹.
+fn morton(x: u64, y: u64, z: u64) -> u64 {
+    fn spread(mut v: u64) -> u64 {
+        v &= 0x1f_ffff;
+        v = (v | v << 32) & 0x1f_0000_0000_ffff;
+        v = (v | v << 16) & 0x1f_0000_ff00_00ff;
+        v = (v | v << 8) & 0x100f_00f0_0f00_f00f;
+        v = (v | v << 4) & 0x10c3_0c30_c30c_30c3;
+        v = (v | v << 2) & 0x1249_2492_4924_9249;
+        v
     }
+    spread(x) | spread(y) << 1 | spread(z) << 2
+}
+
+/// Append the subtree over `prims` (which start at `offset` in the tree's primitive list) in
+/// pre-order and return its box.
+fn build_rec(
+    boxes: &[(Point3, Point3)],
+    prims: &[u32],
+    offset: usize,
+    nodes: &mut Vec<Node>,
+) -> (Point3, Point3) {
     let me = nodes.len();
     #[expect(
         clippy::cast_possible_truncation,
         reason = "primitive counts fit in u32"
     )]
     nodes.push(Node {
-        lo,
-        hi,
+        lo: Point3::origin(),
+        hi: Point3::origin(),
         start: offset as u32,
         count: prims.len() as u32,
     });
-    if prims.len() <= LEAF {
-        return;
-    }
-    let ext = chi - clo;
-    let axis = if ext.x >= ext.y && ext.x >= ext.z {
-        0
-    } else if ext.y >= ext.z {
-        1
+    let (lo, hi) = if prims.len() <= LEAF {
+        let mut lo = Point3::from([f64::INFINITY; 3]);
+        let mut hi = Point3::from([f64::NEG_INFINITY; 3]);
+        for &i in prims {
+            let (a, b) = &boxes[i as usize];
+            lo = lo.inf(a);
+            hi = hi.sup(b);
+        }
+        (lo, hi)
     } else {
-        2
+        let mid = prims.len() / 2;
+        let (left, right) = prims.split_at(mid);
+        let (llo, lhi) = build_rec(boxes, left, offset, nodes);
+        let r = nodes.len();
+        let (rlo, rhi) = build_rec(boxes, right, offset + mid, nodes);
+        #[expect(clippy::cast_possible_truncation, reason = "node counts fit in u32")]
+        {
+            nodes[me].start = r as u32;
+        }
+        nodes[me].count = 0;
+        (llo.inf(&rlo), lhi.sup(&rhi))
     };
-    let mid = prims.len() / 2;
-    prims.select_nth_unstable_by(mid, |&a, &b| {
-        let ca = boxes[a as usize].0[axis] + boxes[a as usize].1[axis];
-        let cb = boxes[b as usize].0[axis] + boxes[b as usize].1[axis];
-        ca.total_cmp(&cb).then(a.cmp(&b))
-    });
-    let (left, right) = prims.split_at_mut(mid);
-    build_rec(boxes, left, offset, nodes);
-    let r = nodes.len();
-    build_rec(boxes, right, offset + mid, nodes);
-    #[expect(clippy::cast_possible_truncation, reason = "node counts fit in u32")]
-    {
-        nodes[me].start = r as u32;
-    }
-    nodes[me].count = 0;
+    nodes[me].lo = lo;
+    nodes[me].hi = hi;
+    (lo, hi)
 }
 
 fn box_dist2(n: &Node, p: &Point3) -> f64 {
@@ -181,6 +223,54 @@ mod tests {
         assert_eq!(q, a);
         let q = closest_on_triangle(&Point3::new(1.0, 1.0, 0.0), &a, &b, &c);
         assert!((q - Point3::new(0.5, 0.5, 0.0)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn morton_codes_interleave_x_y_z() {
+        assert_eq!(morton(1, 0, 0), 1);
+        assert_eq!(morton(0, 1, 0), 2);
+        assert_eq!(morton(0, 0, 1), 4);
+        assert_eq!(morton(3, 0, 0), 0b1001);
+        let top = (1 << 21) - 1;
+        assert_eq!(morton(top, top, top), (1 << 63) - 1);
+    }
+
+    #[test]
+    fn closest_triangle_matches_brute_force_on_a_soup() {
+        // Deterministic pseudo-random triangles and query points in a flat box (one axis
+        // much shorter, as on a sheet).
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut tris = Vec::new();
+        for _ in 0..500 {
+            let c = Point3::new(rnd(), rnd(), 0.05 * rnd());
+            let mut corner = || c + rosi_core::math::Vector3::new(rnd(), rnd(), rnd()) * 0.08;
+            tris.push([corner(), corner(), corner()]);
+        }
+        let boxes: Vec<_> = tris.iter().map(|t| bounds(t)).collect();
+        let bvh = Bvh::build(&boxes);
+        for _ in 0..300 {
+            let p = Point3::new(1.2 * rnd() - 0.1, 1.2 * rnd() - 0.1, 0.3 * rnd() - 0.1);
+            let d2 = |i: usize| {
+                let [a, b, c] = &tris[i];
+                (closest_on_triangle(&p, a, b, c) - p).norm_squared()
+            };
+            let brute = (0..tris.len()).map(d2).fold(f64::INFINITY, f64::min);
+            let (i, got, _) = bvh
+                .closest(&p, |i| {
+                    let [a, b, c] = &tris[i as usize];
+                    let q = closest_on_triangle(&p, a, b, c);
+                    Some(((q - p).norm_squared(), q))
+                })
+                .unwrap();
+            assert_eq!(got, brute);
+            assert_eq!(d2(i as usize), brute);
+        }
     }
 
     #[test]

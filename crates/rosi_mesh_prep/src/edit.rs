@@ -4,6 +4,8 @@
 //! Every operation keeps the orientation of the faces, the feature lines and the manifoldness
 //! of the mesh; the checks are in the `try_*` functions.
 
+use std::sync::OnceLock;
+
 use rayon::prelude::*;
 use rosi_core::math::{Point3, Vector3};
 use rustc_hash::FxHashMap;
@@ -51,7 +53,10 @@ pub(crate) struct Projector {
     pos: Vec<Point3>,
     tris: Vec<[u32; 3]>,
     tri_region: Vec<u32>,
-    tri_bvh: Bvh,
+    /// The tree over the input triangles, built on first use: the walk from a vertex's last
+    /// face answers almost every projection, so a remesh that never falls back to the tree
+    /// does not pay for building it.
+    tri_bvh: OnceLock<Bvh>,
     segs: Vec<(u32, u32, ChainId)>,
     seg_bvh: Bvh,
     /// Target edge length per input vertex (interpolated at projected points).
@@ -80,10 +85,6 @@ impl Projector {
         analysis: &Analysis,
         sizes: Vec<f64>,
     ) -> Self {
-        let boxes: Vec<_> = tris
-            .iter()
-            .map(|t| bounds(&t.map(|v| pos[v as usize])))
-            .collect();
         let segs: Vec<(u32, u32, ChainId)> = analysis
             .segments
             .iter()
@@ -119,11 +120,23 @@ impl Projector {
             pos: pos.to_vec(),
             tris: tris.to_vec(),
             tri_region: analysis.face_region.clone(),
-            tri_bvh: Bvh::build(&boxes),
+            tri_bvh: OnceLock::new(),
             segs,
             seg_bvh: Bvh::build(&sboxes),
             sizes,
         }
+    }
+
+    /// The tree over the input triangles.
+    fn tree(&self) -> &Bvh {
+        self.tri_bvh.get_or_init(|| {
+            let boxes: Vec<_> = self
+                .tris
+                .par_iter()
+                .map(|t| bounds(&t.map(|v| self.pos[v as usize])))
+                .collect();
+            Bvh::build(&boxes)
+        })
     }
 
     /// The closest point to `p` on input triangle `i` and its squared distance.
@@ -146,7 +159,7 @@ impl Projector {
     /// The closest point to `p` on the input faces of `region`, the target edge length there
     /// and the input face it lies on (`None` if the region has no faces).
     pub(crate) fn onto_region(&self, p: &Point3, region: u32) -> Option<(Point3, f64, u32)> {
-        self.tri_bvh
+        self.tree()
             .closest(p, |i| {
                 (self.tri_region[i as usize] == region).then(|| self.on_tri(p, i))
             })
@@ -260,9 +273,22 @@ impl Projector {
             })
     }
 
+    /// The distance from `p` to the whole input surface, or an upper bound of at most `eps`:
+    /// the distance to input face `hint` when that is within `eps` (a point just projected onto
+    /// that face), where the tree search would only find round-off.
+    pub(crate) fn distance_near(&self, p: &Point3, hint: u32, eps: f64) -> f64 {
+        if (hint as usize) < self.tris.len() {
+            let d = self.on_tri(p, hint).0.sqrt();
+            if d <= eps {
+                return d;
+            }
+        }
+        self.distance(p)
+    }
+
     /// The distance from `p` to the whole input surface.
     pub(crate) fn distance(&self, p: &Point3) -> f64 {
-        self.tri_bvh
+        self.tree()
             .closest(p, |i| {
                 let [a, b, c] = self.tris[i as usize].map(|v| &self.pos[v as usize]);
                 let q = closest_on_triangle(p, a, b, c);
@@ -347,6 +373,20 @@ impl EditMesh {
     /// Whether vertex `v` is used by a face.
     pub(crate) fn vertex_used(&self, v: usize) -> bool {
         !self.vf[v].is_empty()
+    }
+
+    /// The largest distance of a used vertex from the input surface, exact where it exceeds
+    /// `eps` and an upper bound up to `eps` for the vertices that lie on the input face they
+    /// were last projected onto (see [`Projector::distance_near`]).
+    pub(crate) fn max_distance(&self, proj: &Projector, eps: f64) -> f64 {
+        (0..self.pos.len())
+            .into_par_iter()
+            .filter(|&v| self.vertex_used(v))
+            .map(|v| {
+                let hint = self.vhint.get(v).copied().unwrap_or(NO_HINT);
+                proj.distance_near(&self.pos[v], hint, eps)
+            })
+            .reduce(|| 0.0, f64::max)
     }
 
     fn len2(&self, a: u32, b: u32) -> f64 {
@@ -437,6 +477,7 @@ impl EditMesh {
         chain: Option<ChainId>,
         boundary: bool,
         len: f64,
+        hint: u32,
     ) -> u32 {
         #[expect(
             clippy::cast_possible_truncation,
@@ -450,6 +491,8 @@ impl EditMesh {
         self.vbound.push(boundary);
         self.vtarget.push(if boundary { 4 } else { 6 });
         self.vlen.push(len);
+        self.vhint.resize(self.pos.len() - 1, NO_HINT);
+        self.vhint.push(hint);
         m
     }
 
@@ -499,7 +542,14 @@ impl EditMesh {
             (_, None) => VertexKind::Regular,
         };
         let len = self.target(a, b);
-        let m = self.new_vertex(p, kind, feat.map(|f| f.chain), fs.len() == 1, len);
+        // The midpoint's projection starts from where an endpoint's last ended, a free one's
+        // first (a vertex on a feature line is projected onto its chain, not a face).
+        let hint = [a, b]
+            .into_iter()
+            .filter(|&v| self.vhint[v as usize] != NO_HINT)
+            .min_by_key(|&v| self.kind[v as usize] != VertexKind::Regular)
+            .map_or(NO_HINT, |v| self.vhint[v as usize]);
+        let m = self.new_vertex(p, kind, feat.map(|f| f.chain), fs.len() == 1, len, hint);
         if let Some(fe) = feat {
             self.features.insert(key(a, m), fe);
             self.features.insert(key(m, b), fe);
@@ -984,7 +1034,8 @@ mod tests {
             ShapeKind::Demonstrator,
             &ShapeOptions::default().with_target_triangles(3_000),
         );
-        let analysis = crate::features::analyse(&mesh, 30f64.to_radians(), true);
+        let topo = rosi_core::mesh::Topology::build(&mesh);
+        let analysis = crate::features::analyse(&mesh, &topo, 30f64.to_radians(), true);
         let tris: Vec<[u32; 3]> = mesh.faces().iter().map(|f| f.map(|v| v.0)).collect();
         let sizes = vec![0.01; mesh.vertex_count()];
         let proj = Projector::new(mesh.positions(), &tris, &analysis, sizes);

@@ -54,15 +54,21 @@ pub(crate) struct Analysis {
     pub corners: usize,
 }
 
-/// Analyse `mesh` (faces with repeated vertices must have been removed).
-pub(crate) fn analyse(mesh: &TriMesh, feature_angle: f64, keep_boundary: bool) -> Analysis {
-    let topo = Topology::build(mesh);
+/// Analyse `mesh` with its topology `topo` (faces with repeated vertices must have been
+/// removed).
+pub(crate) fn analyse(
+    mesh: &TriMesh,
+    topo: &Topology,
+    feature_angle: f64,
+    keep_boundary: bool,
+) -> Analysis {
     let nv = mesh.vertex_count();
     let normals = mesh.face_normals();
     let cad = mesh.cad_faces();
     let cos_feat = feature_angle.cos();
     let faces = mesh.faces();
 
+    let any_marked = !mesh.feature_edges().is_empty();
     let mut is_feature = vec![false; topo.edge_count()];
     let mut marked = vec![false; topo.edge_count()];
     let mut boundary = vec![false; nv];
@@ -70,7 +76,7 @@ pub(crate) fn analyse(mesh: &TriMesh, feature_angle: f64, keep_boundary: bool) -
     for (ei, key) in topo.edges().iter().enumerate() {
         let e = EdgeId::from_idx(ei);
         let ef = topo.edge_faces(e);
-        let input_marked = mesh.is_feature_edge(key.a, key.b);
+        let input_marked = any_marked && mesh.is_feature_edge(key.a, key.b);
         match ef.len() {
             1 => {
                 boundary[key.a.idx()] = true;
@@ -224,8 +230,11 @@ pub(crate) fn analyse(mesh: &TriMesh, feature_angle: f64, keep_boundary: bool) -
     // Target valences: 6 inside, 4 on a boundary, from the angle sum at corners.
     let mut angle_sum = vec![0.0f64; nv];
     for f in mesh.face_ids() {
-        let t = mesh.triangle(f);
         let vs = mesh.face(f);
+        if vs.iter().all(|v| kind[v.idx()] != VertexKind::Corner) {
+            continue;
+        }
+        let t = mesh.triangle(f);
         for k in 0..3 {
             let (p, q, r) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
             if let (Some(u), Some(w)) =

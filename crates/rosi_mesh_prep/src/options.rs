@@ -124,7 +124,9 @@ pub struct RemeshReport {
     pub feature_edges: usize,
     /// Input vertices kept fixed as corners.
     pub corners: usize,
-    /// The largest distance of an output vertex from the input surface (m).
+    /// The largest distance of an output vertex from the input surface (m): exact where it
+    /// exceeds 1e-9 of the smallest target edge length; below that an upper bound (a vertex
+    /// just projected onto an input face is measured to that face).
     pub max_vertex_distance_m: f64,
     /// Wall-clock time of the remeshing (s), excluding the statistics.
     pub seconds: f64,

@@ -2,8 +2,7 @@
 
 use std::time::Instant;
 
-use rayon::prelude::*;
-use rosi_core::mesh::{MeshStats, TriMesh};
+use rosi_core::mesh::{MeshStats, Topology, TriMesh};
 use rosi_core::{CadFaceId, VertexId, Warnings};
 
 use crate::edit::{EditMesh, Projector};
@@ -55,7 +54,6 @@ pub fn remesh(
             value: opts.feature_angle,
         });
     }
-    let before = MeshStats::compute(mesh);
 
     // Drop faces with a repeated vertex (they have no edges of their own).
     let keep: Vec<usize> = mesh
@@ -94,7 +92,15 @@ pub fn remesh(
         }
         m
     };
-    let analysis = analyse(&clean, opts.feature_angle, opts.keep_boundary);
+    let topo = Topology::build(&clean);
+    // Without dropped faces the input's topology is the clean mesh's.
+    let before = if keep.len() == mesh.face_count() {
+        MeshStats::compute_with(mesh, &topo)
+    } else {
+        MeshStats::compute(mesh)
+    };
+    let analysis = analyse(&clean, &topo, opts.feature_angle, opts.keep_boundary);
+    drop(topo);
     let tol = if opts.adaptive {
         let t = opts.max_deviation_for(mesh);
         if !(t.is_finite() && t > 0.0) {
@@ -160,11 +166,9 @@ pub fn remesh(
 
     let out = build_output(&em, mesh.cad_faces().is_some(), &analysis.region_cad);
     let seconds = t0.elapsed().as_secs_f64();
-    let max_vertex_distance_m = out
-        .positions()
-        .par_iter()
-        .map(|p| proj.distance(p))
-        .reduce(|| 0.0, f64::max);
+    // Round-off of a projection is far below this (about 1e-16 of the part's size).
+    let eps = 1e-9 * l_min;
+    let max_vertex_distance_m = em.max_distance(&proj, eps);
     let after = MeshStats::compute(&out);
     Ok((
         out,
