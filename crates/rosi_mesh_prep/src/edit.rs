@@ -410,26 +410,37 @@ impl EditMesh {
         t * t
     }
 
-    /// All edges of live faces, each once: in face order, every edge listed by the
-    /// smallest-numbered live face on it (sorting all edges to drop repeats took a quarter of
-    /// the remeshing time at 1M triangles: the split passes list them again and again).
-    fn edges(&self) -> Vec<u64> {
-        (0..self.faces.len())
+    /// `f(a, b)` for every edge ab of the live faces (a < b) that it maps to something, in key
+    /// order: per vertex a, its neighbours above a, sorted. No list of all edges is made and
+    /// none is sorted (listing them by face and sorting them took a quarter of the remeshing
+    /// time at 1M triangles), and an edge's two faces need not agree in orientation.
+    fn edges_where<T: Send>(&self, f: impl Fn(u32, u32) -> Option<T> + Sync) -> Vec<T> {
+        const CHUNK: usize = 4096;
+        let nv = self.pos.len();
+        let parts: Vec<Vec<T>> = (0..nv.div_ceil(CHUNK))
             .into_par_iter()
-            .filter(|&f| self.face_alive[f])
-            .flat_map_iter(|f| {
-                let t = self.faces[f];
-                (0..3).filter_map(move |i| {
-                    let (a, b) = (t[i], t[(i + 1) % 3]);
-                    #[expect(clippy::cast_possible_truncation, reason = "face ids fit in u32")]
-                    let me = f as u32;
-                    let owner = !self.vf[a as usize]
-                        .iter()
-                        .any(|&g| g < me && self.faces[g as usize].contains(&b));
-                    owner.then(|| key(a, b))
-                })
+            .map(|c| {
+                let mut out = Vec::new();
+                let mut nb: Vec<u32> = Vec::with_capacity(16);
+                for a in c * CHUNK..((c + 1) * CHUNK).min(nv) {
+                    #[expect(clippy::cast_possible_truncation, reason = "vertex ids are u32")]
+                    let a = a as u32;
+                    nb.clear();
+                    for &g in &self.vf[a as usize] {
+                        nb.extend(self.faces[g as usize].iter().filter(|&&w| w > a));
+                    }
+                    nb.sort_unstable();
+                    nb.dedup();
+                    out.extend(nb.iter().filter_map(|&b| f(a, b)));
+                }
+                out
             })
-            .collect()
+            .collect();
+        let mut all = Vec::with_capacity(parts.iter().map(Vec::len).sum());
+        for p in parts {
+            all.extend(p);
+        }
+        all
     }
 
     /// Up to two faces on edge ab and how many there are in all.
@@ -502,15 +513,10 @@ impl EditMesh {
     pub(crate) fn split_long_edges(&mut self) -> usize {
         let mut count = 0;
         for _pass in 0..64 {
-            let mut long: Vec<(f64, u64)> = self
-                .edges()
-                .into_par_iter()
-                .filter_map(|k| {
-                    let (a, b) = unkey(k);
-                    let l2 = self.len2(a, b);
-                    (l2 > self.hi2(a, b)).then_some((l2, k))
-                })
-                .collect();
+            let mut long: Vec<(f64, u64)> = self.edges_where(|a, b| {
+                let l2 = self.len2(a, b);
+                (l2 > self.hi2(a, b)).then_some((l2, key(a, b)))
+            });
             if long.is_empty() {
                 break;
             }
@@ -586,15 +592,10 @@ impl EditMesh {
 
     /// Collapse edges shorter than 4/5·L where that is allowed (one pass, shortest first).
     pub(crate) fn collapse_short_edges(&mut self) -> usize {
-        let mut short: Vec<(f64, u64)> = self
-            .edges()
-            .into_par_iter()
-            .filter_map(|k| {
-                let (a, b) = unkey(k);
-                let l2 = self.len2(a, b);
-                (l2 < self.lo2(a, b)).then_some((l2, k))
-            })
-            .collect();
+        let mut short: Vec<(f64, u64)> = self.edges_where(|a, b| {
+            let l2 = self.len2(a, b);
+            (l2 < self.lo2(a, b)).then_some((l2, key(a, b)))
+        });
         short.par_sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let mut count = 0;
         for (_, k) in short {
@@ -791,9 +792,7 @@ impl EditMesh {
         let mut count = 0;
         // In key order: the sweep order matters for the result (face order gave a median
         // quality of 0.86 instead of 0.9 on a UV sphere).
-        let mut edges = self.edges();
-        edges.par_sort_unstable();
-        for k in edges {
+        for k in self.edges_where(|a, b| Some(key(a, b))) {
             let (a, b) = unkey(k);
             if self.try_flip(a, b) {
                 count += 1;
