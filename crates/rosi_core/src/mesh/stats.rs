@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{Topology, TriMesh};
-use crate::math::Aabb;
+use crate::math::{Aabb, Point3};
 use crate::FaceId;
 
 /// Vertex valence statistics over the vertices used by at least one face.
@@ -143,17 +143,29 @@ impl MeshStats {
             }
         };
 
-        let mut ratios: Vec<f64> = (0..mesh.face_count())
-            .into_par_iter()
-            .map(|f| radius_ratio(mesh, FaceId::from_idx(f)))
-            .collect();
-        let degenerate_faces = mesh
-            .face_ids()
-            .filter(|&f| {
-                let [a, b, c] = mesh.face(f);
-                a == b || b == c || a == c || mesh.face_normal_scaled(f).norm_squared() == 0.0
+        // One pass over the faces for everything measured per face: quality, area, volume
+        // term, degeneracy (the sums run in face order, as TriMesh::area and signed_volume).
+        let per_face: Vec<(f64, f64, f64, bool)> = mesh
+            .faces()
+            .par_iter()
+            .map(|f| {
+                let [p, q, r] = f.map(|v| mesh.positions()[v.idx()]);
+                let n = (q - p).cross(&(r - p));
+                let [a, b, c] = *f;
+                let degenerate = a == b || b == c || a == c || n.norm_squared() == 0.0;
+                (
+                    ratio_of(&p, &q, &r),
+                    0.5 * n.norm(),
+                    p.coords.dot(&q.coords.cross(&r.coords)),
+                    degenerate,
+                )
             })
-            .count();
+            .collect();
+        let degenerate_faces = per_face.iter().filter(|x| x.3).count();
+        let area_m2: f64 = per_face.iter().map(|x| x.1).sum();
+        let signed_volume_m3 = per_face.iter().map(|x| x.2).sum::<f64>() / 6.0;
+        let mut ratios: Vec<f64> = per_face.iter().map(|x| x.0).collect();
+        drop(per_face);
         let quality = if ratios.is_empty() {
             QualityStats::default()
         } else {
@@ -186,8 +198,8 @@ impl MeshStats {
             vertices,
             unreferenced_vertices: mesh.vertex_count() - vertices,
             edges: topo.edge_count(),
-            area_m2: mesh.area(),
-            signed_volume_m3: mesh.signed_volume(),
+            area_m2,
+            signed_volume_m3,
             bounding_box,
             components: topo.components().1,
             boundary_loops: topo.boundary_loops().len(),
@@ -208,6 +220,11 @@ impl MeshStats {
 #[must_use]
 pub fn radius_ratio(mesh: &TriMesh, f: FaceId) -> f64 {
     let [p, q, r] = mesh.triangle(f);
+    ratio_of(&p, &q, &r)
+}
+
+/// [`radius_ratio`] of the triangle pqr.
+fn ratio_of(p: &Point3, q: &Point3, r: &Point3) -> f64 {
     let (a, b, c) = ((q - r).norm(), (r - p).norm(), (p - q).norm());
     let s = 0.5 * (a + b + c);
     // Heron's product, clamped at 0 against round-off: (s-a)(s-b)(s-c) = r² s.

@@ -1,13 +1,16 @@
 //! Edge adjacency of a triangle mesh: undirected edges, edge → faces, face → neighbours,
 //! vertex → faces, boundary loops, connected components, non-manifold elements.
 //!
-//! Built once in O(n log n) (a parallel sort of the 3·F half-edges); every neighbour query after
+//! Built once in O(n) (a counting sort of the 3·F half-edges by vertex); every neighbour query after
 //! that is O(1) (compressed index tables).
 
 use rayon::prelude::*;
 
 use super::{EdgeKey, TriMesh};
 use crate::{ComponentId, EdgeId, FaceId, VertexId};
+
+/// No face across an edge, in [`Topology`]'s neighbour table.
+const NO_FACE: u32 = u32::MAX;
 
 /// A chain of boundary edges, as vertex ids in order.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -32,7 +35,8 @@ pub struct Topology {
     face_edges: Vec<[EdgeId; 3]>,
     edge_face_offsets: Vec<u32>,
     edge_face_list: Vec<FaceId>,
-    face_neighbors: Vec<[Option<FaceId>; 3]>,
+    /// Per face and edge, the face across ([`NO_FACE`]: none).
+    face_neighbors: Vec<[u32; 3]>,
     vertex_face_offsets: Vec<u32>,
     vertex_face_list: Vec<FaceId>,
     faces: Vec<[VertexId; 3]>,
@@ -53,9 +57,9 @@ impl Topology {
             nf <= (u32::MAX / 3) as usize,
             "too many faces for the topology"
         );
-        // (edge key, half-edge index = 3 f + corner), sorted by key then half-edge: a counting
-        // sort by the key's first (smaller) vertex, half-edges in index order, then each
-        // vertex's few half-edges sorted by the second vertex.
+        // Half-edges bucketed by the key's first (smaller) vertex with a counting sort, in
+        // index order, as (second vertex, half-edge index = 3 f + corner); then each bucket's
+        // few entries sorted: all half-edges in key order, then index order.
         let nv = mesh.vertex_count();
         let key_of = |f: &[VertexId; 3], i: usize| EdgeKey::new(f[i], f[(i + 1) % 3]);
         let mut start = vec![0u32; nv + 1];
@@ -67,8 +71,8 @@ impl Topology {
         for v in 0..nv {
             start[v + 1] += start[v];
         }
-        let mut next = start;
-        let mut half: Vec<(u64, u32)> = vec![(0, 0); 3 * nf];
+        let mut next = start.clone();
+        let mut half: Vec<(u32, u32)> = vec![(0, 0); 3 * nf];
         for (fi, f) in faces.iter().enumerate() {
             #[expect(
                 clippy::cast_possible_truncation,
@@ -78,46 +82,55 @@ impl Topology {
             for i in 0..3 {
                 let k = key_of(f, i);
                 let slot = &mut next[k.a.idx()];
-                half[*slot as usize] = (k.packed(), base + i as u32);
+                half[*slot as usize] = (k.b.0, base + i as u32);
                 *slot += 1;
             }
         }
-        half.par_chunk_by_mut(|a, b| a.0 >> 32 == b.0 >> 32)
-            .for_each(<[(u64, u32)]>::sort_unstable);
+        drop(next);
+        for v in 0..nv {
+            half[start[v] as usize..start[v + 1] as usize].sort_unstable();
+        }
         let mut edges = Vec::with_capacity(half.len() / 2 + 1);
         let mut face_edges = vec![[EdgeId(0); 3]; nf];
         let mut edge_face_offsets = Vec::with_capacity(half.len() / 2 + 2);
         let mut edge_face_list = Vec::with_capacity(half.len());
-        let mut face_neighbors = vec![[None; 3]; nf];
-        let mut i = 0;
-        while i < half.len() {
-            let key = half[i].0;
-            let mut j = i;
-            while j < half.len() && half[j].0 == key {
-                j += 1;
-            }
-            let eid = EdgeId::from_idx(edges.len());
-            edges.push(EdgeKey::from_packed(key));
-            #[expect(
-                clippy::cast_possible_truncation,
-                reason = "≤ 3·nf half-edges fit in u32"
-            )]
-            edge_face_offsets.push(edge_face_list.len() as u32);
-            for &(_, he) in &half[i..j] {
-                let (f, c) = ((he / 3) as usize, (he % 3) as usize);
-                face_edges[f][c] = eid;
-                edge_face_list.push(FaceId(he / 3));
-            }
-            if j - i == 2 {
-                let (ha, hb) = (half[i].1, half[i + 1].1);
-                let (fa, fb) = (ha / 3, hb / 3);
-                if fa != fb {
-                    face_neighbors[fa as usize][(ha % 3) as usize] = Some(FaceId(fb));
-                    face_neighbors[fb as usize][(hb % 3) as usize] = Some(FaceId(fa));
+        let mut face_neighbors = vec![[NO_FACE; 3]; nf];
+        for v in 0..nv {
+            let bucket = &half[start[v] as usize..start[v + 1] as usize];
+            let mut i = 0;
+            while i < bucket.len() {
+                let b = bucket[i].0;
+                let mut j = i;
+                while j < bucket.len() && bucket[j].0 == b {
+                    j += 1;
                 }
+                let eid = EdgeId::from_idx(edges.len());
+                edges.push(EdgeKey {
+                    a: VertexId::from_idx(v),
+                    b: VertexId(b),
+                });
+                #[expect(
+                    clippy::cast_possible_truncation,
+                    reason = "≤ 3·nf half-edges fit in u32"
+                )]
+                edge_face_offsets.push(edge_face_list.len() as u32);
+                for &(_, he) in &bucket[i..j] {
+                    let (f, c) = ((he / 3) as usize, (he % 3) as usize);
+                    face_edges[f][c] = eid;
+                    edge_face_list.push(FaceId(he / 3));
+                }
+                if j - i == 2 {
+                    let (ha, hb) = (bucket[i].1, bucket[i + 1].1);
+                    let (fa, fb) = (ha / 3, hb / 3);
+                    if fa != fb {
+                        face_neighbors[fa as usize][(ha % 3) as usize] = fb;
+                        face_neighbors[fb as usize][(hb % 3) as usize] = fa;
+                    }
+                }
+                i = j;
             }
-            i = j;
         }
+        drop(half);
         #[expect(
             clippy::cast_possible_truncation,
             reason = "≤ 3·nf half-edges fit in u32"
@@ -125,7 +138,6 @@ impl Topology {
         edge_face_offsets.push(edge_face_list.len() as u32);
 
         // vertex → faces by counting sort (faces in increasing order per vertex).
-        let nv = mesh.vertex_count();
         let mut counts = vec![0u32; nv + 1];
         for f in faces {
             for v in f {
@@ -212,13 +224,15 @@ impl Topology {
     /// faces (`None` on a boundary or a non-manifold edge).
     #[must_use]
     pub fn neighbor(&self, f: FaceId, i: usize) -> Option<FaceId> {
-        self.face_neighbors[f.idx()][i]
+        let g = self.face_neighbors[f.idx()][i];
+        (g != NO_FACE).then_some(FaceId(g))
     }
 
     /// The neighbours of face `f` across its three edges (see [`Topology::neighbor`]).
     #[must_use]
     pub fn neighbors(&self, f: FaceId) -> [Option<FaceId>; 3] {
-        self.face_neighbors[f.idx()]
+        let [x, y, z] = self.face_neighbors[f.idx()];
+        [x, y, z].map(|g| (g != NO_FACE).then_some(FaceId(g)))
     }
 
     /// The faces around vertex `v`, in increasing id order.
@@ -341,7 +355,7 @@ impl Topology {
         let across = |f: FaceId| {
             let fv = self.faces[f.idx()];
             let c = (0..3).find(|&c| fv[c] == v)?;
-            let nb = self.face_neighbors[f.idx()];
+            let nb = self.neighbors(f);
             Some((nb[c], nb[(c + 2) % 3]))
         };
         let f0 = star[0];
