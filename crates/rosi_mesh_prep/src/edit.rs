@@ -149,10 +149,13 @@ impl Projector {
     /// The answer for the point `q` found on input triangle `i`: `q`, the target edge length
     /// there and `i`.
     fn found(&self, i: u32, q: Point3) -> (Point3, f64, u32) {
-        let t = self.tris[i as usize];
-        let [a, b, c] = t.map(|v| self.pos[v as usize]);
-        let w = barycentric(&q, &a, &b, &c);
-        let s = t.map(|v| self.sizes[v as usize]);
+        let [a, b, c] = self.tris[i as usize].map(|v| self.pos[v as usize]);
+        self.found_at(i, q, barycentric(&q, &a, &b, &c))
+    }
+
+    /// [`Projector::found`] with the barycentric coordinates `w` of `q` known.
+    fn found_at(&self, i: u32, q: Point3, w: [f64; 3]) -> (Point3, f64, u32) {
+        let s = self.tris[i as usize].map(|v| self.sizes[v as usize]);
         (q, w[0] * s[0] + w[1] * s[1] + w[2] * s[2], i)
     }
 
@@ -198,7 +201,7 @@ impl Projector {
                 let on_side = w.map(|x| x <= INTERIOR_MARGIN);
                 let sides = on_side.iter().filter(|&&z| z).count();
                 if sides == 0 && d2 <= NEAR_FRACTION * NEAR_FRACTION * shortest {
-                    return Some(self.found(cur, q));
+                    return Some(self.found_at(cur, q, w));
                 }
                 // On an edge: the faces across it; at a corner or farther out: every face at
                 // the face's corners.
@@ -229,7 +232,7 @@ impl Projector {
                 }
                 if next.0 == cur {
                     if d2 <= longest {
-                        return Some(self.found(cur, q));
+                        return Some(self.found_at(cur, q, w));
                     }
                     break;
                 }
@@ -321,6 +324,9 @@ pub(crate) struct EditMesh {
     min_n2: f64,
     nb_a: Vec<u32>,
     nb_b: Vec<u32>,
+    /// The buffers of the positions and lengths before the last smoothing, reused by the next.
+    spare_pos: Vec<Point3>,
+    spare_len: Vec<f64>,
 }
 
 impl EditMesh {
@@ -367,6 +373,8 @@ impl EditMesh {
             min_n2: (1e-10 * l_min * l_min).powi(2),
             nb_a: Vec::new(),
             nb_b: Vec::new(),
+            spare_pos: Vec::new(),
+            spare_len: Vec::new(),
         }
     }
 
@@ -387,6 +395,12 @@ impl EditMesh {
                 proj.distance_near(&self.pos[v], hint, eps)
             })
             .reduce(|| 0.0, f64::max)
+    }
+
+    /// Whether ab can be a feature edge: both ends on feature lines (a free vertex has no
+    /// feature edge, so the map need not be asked).
+    fn may_be_feature(&self, a: u32, b: u32) -> bool {
+        self.kind[a as usize] != VertexKind::Regular && self.kind[b as usize] != VertexKind::Regular
     }
 
     fn len2(&self, a: u32, b: u32) -> f64 {
@@ -630,7 +644,11 @@ impl EditMesh {
         if ka == VertexKind::Corner {
             return false;
         }
-        let e_feat = self.features.get(&key(a, b)).copied();
+        let e_feat = if self.may_be_feature(a, b) {
+            self.features.get(&key(a, b)).copied()
+        } else {
+            None
+        };
         match (ka, e_feat) {
             (VertexKind::Line, Some(fe)) if Some(fe.chain) == self.vchain[au] => {}
             (VertexKind::Regular, None) => {}
@@ -802,7 +820,7 @@ impl EditMesh {
     }
 
     fn try_flip(&mut self, a: u32, b: u32) -> bool {
-        if self.features.contains_key(&key(a, b)) {
+        if self.may_be_feature(a, b) && self.features.contains_key(&key(a, b)) {
             return false;
         }
         let (n, fab) = self.edge_faces2(a, b);
@@ -826,12 +844,7 @@ impl EditMesh {
         if c == d || self.face_region[f as usize] != self.face_region[g as usize] {
             return false;
         }
-        if self.vf[c as usize]
-            .iter()
-            .any(|&h| self.faces[h as usize].contains(&d))
-        {
-            return false;
-        }
+        // The cheap tests first: most edges are not worth flipping.
         for v in [a, b] {
             let left = self.vf[v as usize].len() - 1;
             if (self.vbound[v as usize] && left < 1) || (!self.vbound[v as usize] && left < 3) {
@@ -846,6 +859,12 @@ impl EditMesh {
         let before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
         let after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
         if after >= before {
+            return false;
+        }
+        if self.vf[c as usize]
+            .iter()
+            .any(|&h| self.faces[h as usize].contains(&d))
+        {
             return false;
         }
         let [pa, pb, pc, pd] = [a, b, c, d].map(|v| self.pos[v as usize]);
@@ -878,18 +897,21 @@ impl EditMesh {
     /// steps that would flip a face are undone. Returns the number of vertices undone.
     pub(crate) fn smooth(&mut self, proj: Option<&Projector>) -> usize {
         // Vertices made by splits have no hint yet.
-        self.vhint.resize(self.pos.len(), NO_HINT);
-        let moved: Vec<(Point3, f64, u32)> = (0..self.pos.len())
-            .into_par_iter()
-            .map(|v| self.smoothed(v, proj))
-            .collect();
-        let mut new_pos = Vec::with_capacity(moved.len());
-        let mut new_len = Vec::with_capacity(moved.len());
-        for (v, (p, l, h)) in moved.into_iter().enumerate() {
-            new_pos.push(p);
-            new_len.push(l);
-            self.vhint[v] = h;
-        }
+        let n = self.pos.len();
+        let mut hints = std::mem::take(&mut self.vhint);
+        hints.resize(n, NO_HINT);
+        // The new positions and lengths go into the buffers of the previous round.
+        let mut new_pos = std::mem::take(&mut self.spare_pos);
+        let mut new_len = std::mem::take(&mut self.spare_len);
+        new_pos.resize(n, Point3::origin());
+        new_len.resize(n, 0.0);
+        new_pos
+            .par_iter_mut()
+            .zip(new_len.par_iter_mut())
+            .zip(hints.par_iter_mut())
+            .enumerate()
+            .for_each(|(v, ((p, l), h))| (*p, *l, *h) = self.smoothed(v, *h, proj));
+        self.vhint = hints;
         let old = std::mem::replace(&mut self.pos, new_pos);
         let old_len = std::mem::replace(&mut self.vlen, new_len);
         let mut reverted = vec![false; old.len()];
@@ -914,6 +936,8 @@ impl EditMesh {
                 }
             }
         }
+        self.spare_pos = old;
+        self.spare_len = old_len;
         count
     }
 
@@ -930,11 +954,10 @@ impl EditMesh {
         n1n <= self.min_n2 || (n0n > self.min_n2 && n1.dot(&n0) <= 0.0)
     }
 
-    /// The smoothed position of `v`, its target length and the input face it was projected
-    /// onto (its old hint when it did not move).
-    fn smoothed(&self, v: usize, proj: Option<&Projector>) -> (Point3, f64, u32) {
+    /// The smoothed position of `v` (last projected onto input face `hint`), its target length
+    /// and the input face it was projected onto (`hint` again when it did not move).
+    fn smoothed(&self, v: usize, hint: u32, proj: Option<&Projector>) -> (Point3, f64, u32) {
         let p = self.pos[v];
-        let hint = self.vhint[v];
         let keep = (p, self.vlen[v], hint);
         let fs = &self.vf[v];
         if fs.is_empty() {
