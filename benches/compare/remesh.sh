@@ -40,44 +40,52 @@ g++ -O3 -DNDEBUG -std=c++17 -o "$CGAL_BIN" "$HERE/remesh_cgal.cpp" -lgmp -lmpfr
 
 # name shape triangles target-length-mm
 CASES=(
-    "torus-200k torus 200000 2.2"
+    "torus-200k torus 200000 1.85"
+    "torus-1m torus 1000000 0.827"
     "demonstrator demonstrator 20000 12.5"
     "cube cube 2000 10"
     "hood hood 20000 10"
 )
 
-printf '%-14s %-10s %9s %9s %9s %8s %8s %8s %8s\n' case tool faces_out seconds ns/tri/it q_p5 q_med val_var val_max
+# Reads the tool's JSON line on stdin, prints "wall cpu".
+times() { "$VENV/bin/python" -c 'import json,sys; j=json.load(sys.stdin); print(j["seconds"], j["cpu_seconds"])'; }
+
+printf '%-14s %-10s %9s %8s %8s %9s %8s %8s %8s %8s\n' \
+    case tool faces_out wall_s cpu_s cpu_ns/t/i q_p5 q_med val_var val_max
 for c in "${CASES[@]}"; do
     read -r name shape tris len <<<"$c"
     IN=$WORK/$name.obj
     "$ROSI" shape "$shape" --triangles "$tris" -o "$IN" >/dev/null
+    declare -A CPU=()
     for tool in rosi3d cgal pymeshlab; do
         OUT=$WORK/$name-$tool.obj
         case $tool in
             rosi3d)
-                J=$("$ROSI" remesh "$IN" -o "$OUT" --edge-length "$len" --iterations "$ITERATIONS" \
-                    --feature-angle "$ANGLE" --no-repair --no-adaptive --json)
-                S=$(echo "$J" | "$VENV/bin/python" -c 'import json,sys; print(json.load(sys.stdin)["seconds"])')
+                T=$("$ROSI" remesh "$IN" -o "$OUT" --edge-length "$len" --iterations "$ITERATIONS" \
+                    --feature-angle "$ANGLE" --no-repair --no-adaptive --json | times)
                 ;;
             cgal)
-                S=$("$CGAL_BIN" "$IN" "$OUT" "$len" "$ITERATIONS" "$ANGLE" |
-                    "$VENV/bin/python" -c 'import json,sys; print(json.load(sys.stdin)["seconds"])')
+                T=$("$CGAL_BIN" "$IN" "$OUT" "$len" "$ITERATIONS" "$ANGLE" | times)
                 ;;
             pymeshlab)
-                S=$("$VENV/bin/python" "$HERE/remesh_pymeshlab.py" "$IN" "$OUT" "$len" "$ITERATIONS" "$ANGLE" |
-                    "$VENV/bin/python" -c 'import json,sys; print(json.load(sys.stdin)["seconds"])')
+                T=$("$VENV/bin/python" "$HERE/remesh_pymeshlab.py" "$IN" "$OUT" "$len" "$ITERATIONS" "$ANGLE" | times)
                 ;;
         esac
+        read -r S C <<<"$T"
+        CPU[$tool]=$C
         "$ROSI" mesh-stats "$OUT" --json | "$VENV/bin/python" -c '
 import json, sys
 m = json.load(sys.stdin)
-name, tool, s, it = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
+name, tool, s, c, it = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5])
 n = m["triangles"]
 q = m["radius_ratio"]
 v = m["valence"]
-print(f"{name:<14} {tool:<10} {n:>9} {s:>9.3f} {s / (n * it) * 1e9:>9.0f} "
+print(f"{name:<14} {tool:<10} {n:>9} {s:>8.3f} {c:>8.3f} {c / (n * it) * 1e9:>9.0f} "
       f"{2 * q['"'"'p5'"'"']:>8.3f} {2 * q['"'"'median'"'"']:>8.3f} {v['"'"'variance'"'"']:>8.3f} {v['"'"'max'"'"']:>8}")
-' "$name" "$tool" "$S" "$ITERATIONS"
+' "$name" "$tool" "$S" "$C" "$ITERATIONS"
     done
+    "$VENV/bin/python" -c 'import sys; r, c, p = map(float, sys.argv[2:5]); print(f"{sys.argv[1]:<14} CPU time rosi3d / CGAL = {r / c:.3f}, rosi3d / pymeshlab = {r / p:.3f}")' \
+        "$name" "${CPU[rosi3d]}" "${CPU[cgal]}" "${CPU[pymeshlab]}"
 done
-echo "(q = 2 r/R, 1 = equilateral; valence over all vertices; seconds = the remeshing call alone, wall clock)"
+echo "(q = 2 r/R, 1 = equilateral; valence over all vertices; wall_s and cpu_s = the remeshing call"
+echo " alone: rosi3d's cpu_s is every thread's and includes its before/after statistics)"

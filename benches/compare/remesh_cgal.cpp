@@ -2,7 +2,8 @@
 // Usage: remesh_cgal IN.obj OUT.obj TARGET_LENGTH ITERATIONS FEATURE_ANGLE_DEG
 // Sharp edges (dihedral angle above FEATURE_ANGLE_DEG) are constrained: they may be split or
 // collapsed but not flipped, and their vertices do not move (CGAL's documented behaviour of
-// edge_is_constrained_map with protect_constraints(false)). Prints one JSON line with the time.
+// edge_is_constrained_map with protect_constraints(false)). Prints one JSON line with the wall
+// and CPU time (std::clock: the process, all threads) of feature detection and remeshing.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/IO/polygon_mesh_io.h>
 #include <CGAL/Polygon_mesh_processing/detect_features.h>
@@ -10,6 +11,7 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdlib>
 #include <iostream>
 
@@ -32,18 +34,20 @@ int main(int argc, char** argv) {
   const double angle = std::atof(argv[5]);
   const auto in_faces = num_faces(mesh);
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   auto eif = get(CGAL::edge_is_feature, mesh);
   PMP::detect_sharp_edges(mesh, angle, eif);
   PMP::isotropic_remeshing(faces(mesh), L, mesh,
                            CGAL::parameters::number_of_iterations(iterations)
                                .edge_is_constrained_map(eif));
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double c = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   mesh.collect_garbage();
   if (!CGAL::IO::write_polygon_mesh(argv[2], mesh, CGAL::parameters::stream_precision(17))) {
     std::cerr << argv[2] << ": cannot write\n";
     return 2;
   }
-  std::cout << "{\"seconds\": " << s << ", \"faces_in\": " << in_faces
+  std::cout << "{\"seconds\": " << s << ", \"cpu_seconds\": " << c << ", \"faces_in\": " << in_faces
             << ", \"faces_out\": " << num_faces(mesh) << "}\n";
   return 0;
 }

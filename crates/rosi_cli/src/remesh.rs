@@ -55,7 +55,10 @@ struct RemeshSummary {
     input: String,
     output: String,
     target_edge_length_mm: f64,
+    /// Wall-clock time of the remeshing (s), without its statistics.
     seconds: f64,
+    /// CPU time of the whole remesh call, all threads, with the before/after statistics (s).
+    cpu_seconds: f64,
     max_vertex_distance_mm: f64,
     feature_edges: usize,
     corners: usize,
@@ -106,8 +109,10 @@ pub fn run_remesh(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         adaptive: !args.no_adaptive,
         ..RemeshOptions::default()
     };
+    let cpu0 = process_cpu_seconds();
     let (out, report) = rosi_mesh_prep::remesh(&mesh, &opts, &mut warnings)
         .with_context(|| format!("remeshing {}", args.input.display()))?;
+    let cpu_seconds = process_cpu_seconds() - cpu0;
     rosi_io::mesh::write_mesh_path(
         &args.output,
         &out,
@@ -118,6 +123,7 @@ pub fn run_remesh(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         output: args.output.display().to_string(),
         target_edge_length_mm: to_mm(report.target_edge_length_m),
         seconds: report.seconds,
+        cpu_seconds,
         max_vertex_distance_mm: to_mm(report.max_vertex_distance_m),
         feature_edges: report.feature_edges,
         corners: report.corners,
@@ -138,18 +144,30 @@ pub fn run_remesh(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// CPU time of this process so far (s), all threads.
+fn process_cpu_seconds() -> f64 {
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "seconds since the process started"
+    )]
+    let s = t.tv_sec as f64;
+    s + f64::from(u32::try_from(t.tv_nsec).unwrap_or(0)) * 1e-9
+}
+
 fn print_table(s: &RemeshSummary) {
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }
     let (b, a) = (&s.before, &s.after);
     println!(
-        "remeshed {} → {} (L = {:.4} mm, {} iterations, {:.3} s)",
+        "remeshed {} → {} (L = {:.4} mm, {} iterations, {:.3} s, CPU {:.3} s)",
         s.input,
         s.output,
         s.target_edge_length_mm,
         s.iterations.len(),
-        s.seconds
+        s.seconds,
+        s.cpu_seconds
     );
     println!(
         "kept {} feature edges and {} corners; max vertex distance to the input {:.2e} mm",

@@ -8,40 +8,54 @@ use crate::math::{Point3, Vector3};
 #[inline]
 #[must_use]
 pub fn closest_on_triangle(p: &Point3, a: &Point3, b: &Point3, c: &Point3) -> Point3 {
+    closest_on_triangle_weights(p, a, b, c).0
+}
+
+/// [`closest_on_triangle`] and the barycentric coordinates of the point found (weights of a,
+/// b, c; a corner or edge point has zeros for the other corners; equal weights for a
+/// degenerate triangle).
+#[inline]
+#[must_use]
+pub fn closest_on_triangle_weights(
+    p: &Point3,
+    a: &Point3,
+    b: &Point3,
+    c: &Point3,
+) -> (Point3, [f64; 3]) {
     let ab: Vector3 = b - a;
     let ac: Vector3 = c - a;
     let ap = p - a;
     let d1 = ab.dot(&ap);
     let d2 = ac.dot(&ap);
     if d1 <= 0.0 && d2 <= 0.0 {
-        return *a;
+        return (*a, [1.0, 0.0, 0.0]);
     }
     let bp = p - b;
     let d3 = ab.dot(&bp);
     let d4 = ac.dot(&bp);
     if d3 >= 0.0 && d4 <= d3 {
-        return *b;
+        return (*b, [0.0, 1.0, 0.0]);
     }
     let vc = d1 * d4 - d3 * d2;
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
         let v = d1 / (d1 - d3);
-        return a + ab * v;
+        return (a + ab * v, [1.0 - v, v, 0.0]);
     }
     let cp = p - c;
     let d5 = ab.dot(&cp);
     let d6 = ac.dot(&cp);
     if d6 >= 0.0 && d5 <= d6 {
-        return *c;
+        return (*c, [0.0, 0.0, 1.0]);
     }
     let vb = d5 * d2 - d1 * d6;
     if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
         let w = d2 / (d2 - d6);
-        return a + ac * w;
+        return (a + ac * w, [1.0 - w, 0.0, w]);
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
         let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return b + (c - b) * w;
+        return (b + (c - b) * w, [0.0, 1.0 - w, w]);
     }
     let denom = va + vb + vc;
     if denom.abs() < f64::MIN_POSITIVE || !denom.is_finite() {
@@ -51,14 +65,15 @@ pub fn closest_on_triangle(p: &Point3, a: &Point3, b: &Point3, c: &Point3) -> Po
             closest_on_segment(p, b, c),
             closest_on_segment(p, c, a),
         ];
-        return cands
+        let q = cands
             .into_iter()
             .min_by(|x, y| (x - p).norm_squared().total_cmp(&(y - p).norm_squared()))
             .unwrap_or(*a);
+        return (q, [1.0 / 3.0; 3]);
     }
     let v = vb / denom;
     let w = vc / denom;
-    a + ab * v + ac * w
+    (a + ab * v + ac * w, [1.0 - v - w, v, w])
 }
 
 /// The point of segment `ab` closest to `p`.
@@ -72,4 +87,44 @@ pub fn closest_on_segment(p: &Point3, a: &Point3, b: &Point3) -> Point3 {
     }
     let t = ((p - a).dot(&d) / l2).clamp(0.0, 1.0);
     a + d * t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The weights reproduce the point, are non-negative and sum to one, and no point of the
+    /// triangle (on a barycentric grid) is closer, for points around and above every region.
+    #[test]
+    fn triangle_weights_reproduce_the_closest_point() {
+        let (a, b, c) = (
+            Point3::new(0.1, -0.2, 0.05),
+            Point3::new(1.3, 0.1, -0.1),
+            Point3::new(0.4, 0.9, 0.2),
+        );
+        let mut regions = [false; 3];
+        for i in -6..=14 {
+            for j in -6..=14 {
+                for k in [-0.5, 0.0, 0.3] {
+                    let p = Point3::new(f64::from(i) * 0.12, f64::from(j) * 0.1, k);
+                    let (q, w) = closest_on_triangle_weights(&p, &a, &b, &c);
+                    assert_eq!(q, closest_on_triangle(&p, &a, &b, &c));
+                    assert!(w.iter().all(|&x| x >= 0.0), "{w:?}");
+                    assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+                    let r = a.coords * w[0] + b.coords * w[1] + c.coords * w[2];
+                    assert!((r - q.coords).norm() < 1e-12, "{p:?}");
+                    regions[w.iter().filter(|&&x| x == 0.0).count()] = true;
+                    let d = (q - p).norm_squared();
+                    for s in 0..=20 {
+                        for t in 0..=(20 - s) {
+                            let (u, v) = (f64::from(s) / 20.0, f64::from(t) / 20.0);
+                            let g = a + (b - a) * u + (c - a) * v;
+                            assert!(d <= (g - p).norm_squared() + 1e-12);
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(regions, [true; 3], "interior, edge and corner points");
+    }
 }

@@ -12,6 +12,7 @@ use rustc_hash::FxHashMap;
 
 use crate::bvh::{bounds, closest_on_segment, closest_on_triangle, Bvh};
 use crate::features::{Analysis, ChainId, FeatureEdge, VertexKind};
+use rosi_core::geom::closest_on_triangle_weights;
 
 /// Smallest accepted cosine between a face's normal before and after an operation.
 const MIN_NORMAL_COS: f64 = 0.5;
@@ -141,9 +142,15 @@ impl Projector {
 
     /// The closest point to `p` on input triangle `i` and its squared distance.
     fn on_tri(&self, p: &Point3, i: u32) -> (f64, Point3) {
+        let (d2, q, _) = self.on_tri_weights(p, i);
+        (d2, q)
+    }
+
+    /// [`Projector::on_tri`] with the barycentric coordinates of the point found.
+    fn on_tri_weights(&self, p: &Point3, i: u32) -> (f64, Point3, [f64; 3]) {
         let [a, b, c] = self.tris[i as usize].map(|v| &self.pos[v as usize]);
-        let q = closest_on_triangle(p, a, b, c);
-        ((q - p).norm_squared(), q)
+        let (q, w) = closest_on_triangle_weights(p, a, b, c);
+        ((q - p).norm_squared(), q, w)
     }
 
     /// The answer for the point `q` found on input triangle `i`: `q`, the target edge length
@@ -185,7 +192,7 @@ impl Projector {
     ) -> Option<(Point3, f64, u32)> {
         let mut cur = hint;
         if (cur as usize) < self.tris.len() && self.tri_region[cur as usize] == region {
-            let (mut d2, mut q) = self.on_tri(p, cur);
+            let (mut d2, mut q, mut w) = self.on_tri_weights(p, cur);
             for _ in 0..WALK_STEPS {
                 let t = self.tris[cur as usize];
                 let [a, b, c] = t.map(|v| self.pos[v as usize]);
@@ -197,7 +204,6 @@ impl Projector {
                 // The common case: the point projects into the face's interior from close by
                 // (a smoothing step moves a vertex within its tangent plane), where no other
                 // face of the neighbourhood can be nearer: done after one face.
-                let w = barycentric(&q, &a, &b, &c);
                 let on_side = w.map(|x| x <= INTERIOR_MARGIN);
                 let sides = on_side.iter().filter(|&&z| z).count();
                 if sides == 0 && d2 <= NEAR_FRACTION * NEAR_FRACTION * shortest {
@@ -205,14 +211,14 @@ impl Projector {
                 }
                 // On an edge: the faces across it; at a corner or farther out: every face at
                 // the face's corners.
-                let mut next = (cur, d2, q);
-                let consider = |f: u32, next: &mut (u32, f64, Point3)| {
+                let mut next = (cur, d2, q, w);
+                let consider = |f: u32, next: &mut (u32, f64, Point3, [f64; 3])| {
                     if f == cur || self.tri_region[f as usize] != region {
                         return;
                     }
-                    let (dt, qt) = self.on_tri(p, f);
+                    let (dt, qt, wt) = self.on_tri_weights(p, f);
                     if dt < next.1 || (dt == next.1 && f < next.0) {
-                        *next = (f, dt, qt);
+                        *next = (f, dt, qt, wt);
                     }
                 };
                 if sides == 1 && d2 <= NEAR_FRACTION * NEAR_FRACTION * shortest {
@@ -236,7 +242,7 @@ impl Projector {
                     }
                     break;
                 }
-                (cur, d2, q) = next;
+                (cur, d2, q, w) = next;
             }
         }
         self.onto_region(p, region)
