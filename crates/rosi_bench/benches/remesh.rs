@@ -28,13 +28,12 @@ fn length_for(mesh: &TriMesh, n: usize) -> f64 {
     (mesh.area() / (n as f64 * 3f64.sqrt() / 4.0)).sqrt()
 }
 
-/// CPU time of this process (user + system) from `/proc/self/stat`, Linux only.
+/// CPU time of this process so far (s), all threads (the process CPU clock).
 fn cpu_seconds() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
-    let rest = &s[s.rfind(')')? + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
-    Some(ticks / 100.0)
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
+    let s = u32::try_from(t.tv_sec).ok()?;
+    let ns = u32::try_from(t.tv_nsec).ok()?;
+    Some(f64::from(s) + f64::from(ns) * 1e-9)
 }
 
 fn one_run(n: usize) {
