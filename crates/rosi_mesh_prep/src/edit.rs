@@ -333,6 +333,8 @@ pub(crate) struct EditMesh {
     /// The buffers of the positions and lengths before the last smoothing, reused by the next.
     spare_pos: Vec<Point3>,
     spare_len: Vec<f64>,
+    /// The edges shorter than 4/5·L after the last splits, as (squared length, key).
+    short: Vec<(f64, u64)>,
 }
 
 impl EditMesh {
@@ -381,6 +383,7 @@ impl EditMesh {
             nb_b: Vec::new(),
             spare_pos: Vec::new(),
             spare_len: Vec::new(),
+            short: Vec::new(),
         }
     }
 
@@ -435,23 +438,35 @@ impl EditMesh {
     /// none is sorted (listing them by face and sorting them took a quarter of the remeshing
     /// time at 1M triangles), and an edge's two faces need not agree in orientation.
     fn edges_where<T: Send>(&self, f: impl Fn(u32, u32) -> Option<T> + Sync) -> Vec<T> {
+        self.edges_from(0, f)
+    }
+
+    /// [`EditMesh::edges_where`] for the edges at vertices `first..`, each once (per vertex v,
+    /// its neighbours above v or below `first`).
+    fn edges_from<T: Send>(
+        &self,
+        first: usize,
+        f: impl Fn(u32, u32) -> Option<T> + Sync,
+    ) -> Vec<T> {
         const CHUNK: usize = 4096;
         let nv = self.pos.len();
-        let parts: Vec<Vec<T>> = (0..nv.div_ceil(CHUNK))
+        #[expect(clippy::cast_possible_truncation, reason = "vertex ids are u32")]
+        let lo = first as u32;
+        let parts: Vec<Vec<T>> = (first / CHUNK..nv.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let mut out = Vec::new();
                 let mut nb: Vec<u32> = Vec::with_capacity(16);
-                for a in c * CHUNK..((c + 1) * CHUNK).min(nv) {
+                for a in (c * CHUNK).max(first)..((c + 1) * CHUNK).min(nv) {
                     #[expect(clippy::cast_possible_truncation, reason = "vertex ids are u32")]
                     let a = a as u32;
                     nb.clear();
                     for &g in &self.vf[a as usize] {
-                        nb.extend(self.faces[g as usize].iter().filter(|&&w| w > a));
+                        nb.extend(self.faces[g as usize].iter().filter(|&&w| w > a || w < lo));
                     }
                     nb.sort_unstable();
                     nb.dedup();
-                    out.extend(nb.iter().filter_map(|&b| f(a, b)));
+                    out.extend(nb.iter().filter_map(|&b| f(a.min(b), a.max(b))));
                 }
                 out
             })
@@ -530,13 +545,32 @@ impl EditMesh {
     // ---------------------------------------------------------------- split
 
     /// Split every edge longer than 4/3·L at its midpoint, repeatedly until none is left.
+    /// Lists the edges shorter than 4/5·L on the way, for [`EditMesh::collapse_short_edges`]:
+    /// a split removes only the edge it splits and makes edges only at its new vertex, so
+    /// after the first pass over all edges only the new vertices' edges need a look.
     pub(crate) fn split_long_edges(&mut self) -> usize {
+        let classify = |m: &Self, a: u32, b: u32| {
+            let l2 = m.len2(a, b);
+            if l2 > m.hi2(a, b) {
+                Some((true, l2, key(a, b)))
+            } else {
+                (l2 < m.lo2(a, b)).then_some((false, l2, key(a, b)))
+            }
+        };
         let mut count = 0;
+        let mut first = 0;
+        let mut short = Vec::new();
         for _pass in 0..64 {
-            let mut long: Vec<(f64, u64)> = self.edges_where(|a, b| {
-                let l2 = self.len2(a, b);
-                (l2 > self.hi2(a, b)).then_some((l2, key(a, b)))
-            });
+            let found = self.edges_from(first, |a, b| classify(self, a, b));
+            first = self.pos.len();
+            let mut long: Vec<(f64, u64)> = Vec::new();
+            for (is_long, l2, k) in found {
+                if is_long {
+                    long.push((l2, k));
+                } else {
+                    short.push((l2, k));
+                }
+            }
             if long.is_empty() {
                 break;
             }
@@ -548,6 +582,16 @@ impl EditMesh {
                 }
             }
         }
+        // Out of passes: the last pass's new vertices have not been looked at yet.
+        if first < self.pos.len() {
+            short.extend(
+                self.edges_from(first, |a, b| classify(self, a, b))
+                    .into_iter()
+                    .filter(|x| !x.0)
+                    .map(|(_, l2, k)| (l2, k)),
+            );
+        }
+        self.short = short;
         count
     }
 
@@ -610,12 +654,10 @@ impl EditMesh {
 
     // ---------------------------------------------------------------- collapse
 
-    /// Collapse edges shorter than 4/5·L where that is allowed (one pass, shortest first).
+    /// Collapse edges shorter than 4/5·L where that is allowed (one pass, shortest first),
+    /// from the list [`EditMesh::split_long_edges`] made (it must run first).
     pub(crate) fn collapse_short_edges(&mut self) -> usize {
-        let mut short: Vec<(f64, u64)> = self.edges_where(|a, b| {
-            let l2 = self.len2(a, b);
-            (l2 < self.lo2(a, b)).then_some((l2, key(a, b)))
-        });
+        let mut short = std::mem::take(&mut self.short);
         short.par_sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let mut count = 0;
         for (_, k) in short {
