@@ -87,5 +87,5 @@ print(f"{name:<14} {tool:<10} {n:>9} {s:>8.3f} {c:>8.3f} {c / (n * it) * 1e9:>9.
     "$VENV/bin/python" -c 'import sys; r, c, p = map(float, sys.argv[2:5]); print(f"{sys.argv[1]:<14} CPU time rosi3d / CGAL = {r / c:.3f}, rosi3d / pymeshlab = {r / p:.3f}")' \
         "$name" "${CPU[rosi3d]}" "${CPU[cgal]}" "${CPU[pymeshlab]}"
 done
-echo "(q = 2 r/R, 1 = equilateral; valence over all vertices; wall_s and cpu_s = the remeshing call"
-echo " alone: rosi3d's cpu_s is every thread's and includes its before/after statistics)"
+echo "(q = 2 r/R, 1 = equilateral; valence over all vertices; wall_s and cpu_s = the remeshing alone,"
+echo " without reading, writing and statistics; cpu_s counts every thread)"

@@ -4,8 +4,9 @@
 //! - `remesh_torus_200k/5_iterations`: a 200k-triangle torus remeshed at the edge length that
 //!   keeps the triangle count, 5 iterations, adaptive sizing off (pure isotropic).
 //!
-//! Before the criterion group, one 1M-triangle run prints its wall and CPU time per output
-//! triangle and iteration (set `ROSI_BENCH_REMESH_1M=0` to skip it).
+//! Before the criterion group, one 1M-triangle run prints the wall and CPU time of the call and
+//! of the remeshing alone (without the statistics of input and output), and CPU time per
+//! output triangle and iteration (set `ROSI_BENCH_REMESH_1M=0` to skip it).
 #![expect(
     missing_docs,
     reason = "criterion_main! generates an undocumented main"
@@ -18,7 +19,7 @@ use std::time::{Duration, Instant};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rosi_core::mesh::TriMesh;
 use rosi_core::Warnings;
-use rosi_mesh_prep::{remesh, RemeshOptions};
+use rosi_mesh_prep::{remesh, remesh_with_clock, RemeshOptions};
 use rosi_shapes::{generate, ShapeKind, ShapeOptions};
 
 const ITERATIONS: u32 = 5;
@@ -29,11 +30,11 @@ fn length_for(mesh: &TriMesh, n: usize) -> f64 {
 }
 
 /// CPU time of this process so far (s), all threads (the process CPU clock).
-fn cpu_seconds() -> Option<f64> {
+fn cpu_seconds() -> f64 {
     let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
-    let s = u32::try_from(t.tv_sec).ok()?;
-    let ns = u32::try_from(t.tv_nsec).ok()?;
-    Some(f64::from(s) + f64::from(ns) * 1e-9)
+    let s = u32::try_from(t.tv_sec).unwrap_or(u32::MAX);
+    let ns = u32::try_from(t.tv_nsec).unwrap_or(0);
+    f64::from(s) + f64::from(ns) * 1e-9
 }
 
 fn one_run(n: usize) {
@@ -46,18 +47,21 @@ fn one_run(n: usize) {
         .with_iterations(ITERATIONS)
         .with_adaptive(false);
     let (c0, t0) = (cpu_seconds(), Instant::now());
-    let (out, rep) = remesh(&mesh, &opts, &mut Warnings::new()).expect("remesh");
+    let (out, rep) =
+        remesh_with_clock(&mesh, &opts, &mut Warnings::new(), Some(cpu_seconds)).expect("remesh");
     let wall = t0.elapsed().as_secs_f64();
-    let cpu = cpu_seconds().zip(c0).map(|(a, b)| a - b);
+    let cpu = cpu_seconds() - c0;
     let per = |s: f64| s / (out.face_count() as f64 * f64::from(ITERATIONS)) * 1e9;
     eprintln!(
-        "remesh torus {} → {} triangles, {ITERATIONS} iterations: wall {wall:.3} s ({:.0} ns/tri/it), \
-         remesh alone {:.3} s, CPU {} ; q p5 {:.3}, median {:.3} (q = 2r/R)",
+        "remesh torus {} → {} triangles, {ITERATIONS} iterations: call wall {wall:.3} s, CPU {cpu:.3} s \
+         ({:.0} ns/tri/it); remeshing alone wall {:.3} s, CPU {:.3} s ({:.0} ns/tri/it); \
+         q p5 {:.3}, median {:.3} (q = 2r/R)",
         mesh.face_count(),
         out.face_count(),
-        per(wall),
+        per(cpu),
         rep.seconds,
-        cpu.map_or("n/a".to_owned(), |c| format!("{c:.3} s ({:.0} ns/tri/it)", per(c))),
+        rep.cpu_seconds.unwrap_or(f64::NAN),
+        per(rep.cpu_seconds.unwrap_or(f64::NAN)),
         2.0 * rep.after.quality.p5,
         2.0 * rep.after.quality.median,
     );

@@ -55,10 +55,12 @@ struct RemeshSummary {
     input: String,
     output: String,
     target_edge_length_mm: f64,
-    /// Wall-clock time of the remeshing (s), without its statistics.
+    /// Wall-clock time of the remeshing (s), without the statistics.
     seconds: f64,
-    /// CPU time of the whole remesh call, all threads, with the before/after statistics (s).
+    /// CPU time of the remeshing, all threads, without the statistics (s).
     cpu_seconds: f64,
+    /// CPU time of the whole remesh call with the statistics of input and output (s).
+    call_cpu_seconds: f64,
     max_vertex_distance_mm: f64,
     feature_edges: usize,
     corners: usize,
@@ -110,9 +112,10 @@ pub fn run_remesh(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         ..RemeshOptions::default()
     };
     let cpu0 = process_cpu_seconds();
-    let (out, report) = rosi_mesh_prep::remesh(&mesh, &opts, &mut warnings)
-        .with_context(|| format!("remeshing {}", args.input.display()))?;
-    let cpu_seconds = process_cpu_seconds() - cpu0;
+    let (out, report) =
+        rosi_mesh_prep::remesh_with_clock(&mesh, &opts, &mut warnings, Some(process_cpu_seconds))
+            .with_context(|| format!("remeshing {}", args.input.display()))?;
+    let call_cpu_seconds = process_cpu_seconds() - cpu0;
     rosi_io::mesh::write_mesh_path(
         &args.output,
         &out,
@@ -123,7 +126,8 @@ pub fn run_remesh(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         output: args.output.display().to_string(),
         target_edge_length_mm: to_mm(report.target_edge_length_m),
         seconds: report.seconds,
-        cpu_seconds,
+        cpu_seconds: report.cpu_seconds.unwrap_or(call_cpu_seconds),
+        call_cpu_seconds,
         max_vertex_distance_mm: to_mm(report.max_vertex_distance_m),
         feature_edges: report.feature_edges,
         corners: report.corners,
@@ -161,13 +165,14 @@ fn print_table(s: &RemeshSummary) {
     }
     let (b, a) = (&s.before, &s.after);
     println!(
-        "remeshed {} → {} (L = {:.4} mm, {} iterations, {:.3} s, CPU {:.3} s)",
+        "remeshed {} → {} (L = {:.4} mm, {} iterations, {:.3} s, CPU {:.3} s; with the statistics {:.3} s)",
         s.input,
         s.output,
         s.target_edge_length_mm,
         s.iterations.len(),
         s.seconds,
-        s.cpu_seconds
+        s.cpu_seconds,
+        s.call_cpu_seconds
     );
     println!(
         "kept {} feature edges and {} corners; max vertex distance to the input {:.2e} mm",

@@ -8,4 +8,4 @@ mod remesh;
 mod sizing;
 
 pub use options::{IterationCounts, RemeshError, RemeshOptions, RemeshReport};
-pub use remesh::remesh;
+pub use remesh::{remesh, remesh_with_clock};

@@ -128,8 +128,12 @@ pub struct RemeshReport {
     /// exceeds 1e-9 of the smallest target edge length; below that an upper bound (a vertex
     /// just projected onto an input face is measured to that face).
     pub max_vertex_distance_m: f64,
-    /// Wall-clock time of the remeshing (s), excluding the statistics.
+    /// Wall-clock time of the remeshing (s): analysis, iterations and output, without the
+    /// statistics of input and output and the distance check.
     pub seconds: f64,
+    /// CPU time of the same span (s, all threads), when [`crate::remesh_with_clock`] was
+    /// given a clock.
+    pub cpu_seconds: Option<f64>,
 }
 
 /// Why [`crate::remesh`] refused.

@@ -42,7 +42,22 @@ pub fn remesh(
     opts: &RemeshOptions,
     warnings: &mut Warnings,
 ) -> Result<(TriMesh, RemeshReport), RemeshError> {
-    let t0 = Instant::now();
+    remesh_with_clock(mesh, opts, warnings, None)
+}
+
+/// [`remesh`] with a CPU clock (the process's CPU time in seconds, all threads), so that the
+/// report also gives the CPU time of the remeshing ([`RemeshReport::cpu_seconds`]).
+///
+/// # Errors
+/// As [`remesh`].
+pub fn remesh_with_clock(
+    mesh: &TriMesh,
+    opts: &RemeshOptions,
+    warnings: &mut Warnings,
+    cpu_clock: Option<fn() -> f64>,
+) -> Result<(TriMesh, RemeshReport), RemeshError> {
+    let cpu = || cpu_clock.map_or(0.0, |c| c());
+    let (t0, c0) = (Instant::now(), cpu());
     let l = opts.target_length_for(mesh);
     if !(l.is_finite() && l > 0.0) {
         return Err(RemeshError::InvalidTargetLength { value: l });
@@ -93,12 +108,15 @@ pub fn remesh(
         m
     };
     let topo = Topology::build(&clean);
-    // Without dropped faces the input's topology is the clean mesh's.
+    // Without dropped faces the input's topology is the clean mesh's. The statistics are not
+    // part of the remeshing's time.
+    let (ts, cs) = (Instant::now(), cpu());
     let before = if keep.len() == mesh.face_count() {
         MeshStats::compute_with(mesh, &topo)
     } else {
         MeshStats::compute(mesh)
     };
+    let (stats_wall, stats_cpu) = (ts.elapsed(), cpu() - cs);
     let analysis = analyse(&clean, &topo, opts.feature_angle, opts.keep_boundary);
     drop(topo);
     let tol = if opts.adaptive {
@@ -165,7 +183,8 @@ pub fn remesh(
     }
 
     let out = build_output(&em, mesh.cad_faces().is_some(), &analysis.region_cad);
-    let seconds = t0.elapsed().as_secs_f64();
+    let seconds = (t0.elapsed() - stats_wall).as_secs_f64();
+    let cpu_seconds = cpu_clock.map(|_| cpu() - c0 - stats_cpu);
     // Round-off of a projection is far below this (about 1e-16 of the part's size).
     let eps = 1e-9 * l_min;
     let max_vertex_distance_m = em.max_distance(&proj, eps);
@@ -182,6 +201,7 @@ pub fn remesh(
             corners: analysis.corners,
             max_vertex_distance_m,
             seconds,
+            cpu_seconds,
         },
     ))
 }

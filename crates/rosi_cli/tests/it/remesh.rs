@@ -24,9 +24,10 @@ fn remesh_a_cube_writes_the_mesh_and_reports_before_and_after() {
     assert_eq!(j["target_edge_length_mm"], 20.0);
     assert_eq!(j["iterations"].as_array().unwrap().len(), 5);
     assert_eq!(j["corners"], 8);
-    // CPU time of the call (all threads) beside its wall time.
+    // CPU time of the remeshing and of the whole call (all threads) beside the wall time.
     let cpu = j["cpu_seconds"].as_f64().unwrap();
-    assert!(cpu > 0.0 && cpu < 60.0, "{cpu}");
+    let call = j["call_cpu_seconds"].as_f64().unwrap();
+    assert!(cpu > 0.0 && cpu <= call && call < 60.0, "{cpu} {call}");
     let (b, a) = (&j["before"], &j["after"]);
     assert_eq!(a["closed"], true);
     assert_eq!(a["non_manifold_edges"], 0);

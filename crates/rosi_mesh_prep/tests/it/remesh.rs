@@ -318,3 +318,29 @@ mod determinism {
         }
     }
 }
+
+/// With a clock the report gives the remeshing's CPU time, the statistics left out: a clock
+/// that counts one second per reading shows how many readings the span between them took.
+#[test]
+fn a_given_clock_times_the_remeshing_without_the_statistics() {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    static TICKS: AtomicU32 = AtomicU32::new(0);
+    fn clock() -> f64 {
+        f64::from(TICKS.fetch_add(1, Ordering::Relaxed))
+    }
+    let torus = shape(ShapeKind::Torus, 2000);
+    let opts = RemeshOptions::default().with_target_edge_length(0.03);
+    let (plain_out, plain) = remesh(&torus, &opts, &mut Warnings::new()).unwrap();
+    assert_eq!(plain.cpu_seconds, None);
+    let (out, timed) =
+        rosi_mesh_prep::remesh_with_clock(&torus, &opts, &mut Warnings::new(), Some(clock))
+            .unwrap();
+    assert_eq!(
+        out.faces(),
+        plain_out.faces(),
+        "the clock changes nothing else"
+    );
+    // Readings: start, around the input statistics (2), end: 3 − 0 − (2 − 1) = 2.
+    assert_eq!(timed.cpu_seconds, Some(2.0));
+    assert_eq!(TICKS.load(Ordering::Relaxed), 4);
+}
