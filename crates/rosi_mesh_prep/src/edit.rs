@@ -348,7 +348,18 @@ impl EditMesh {
         l_min: f64,
     ) -> Self {
         let nv = pos.len();
-        let mut vf = vec![Vec::new(); nv];
+        // Each list allocated once, with room for two more faces (splits and flips add some).
+        let mut degree = vec![0u32; nv];
+        for t in tris {
+            for &v in t {
+                degree[v as usize] += 1;
+            }
+        }
+        let mut vf: Vec<Vec<u32>> = degree
+            .iter()
+            .map(|&d| Vec::with_capacity(d as usize + 2))
+            .collect();
+        drop(degree);
         for (f, t) in tris.iter().enumerate() {
             for &v in t {
                 #[expect(clippy::cast_possible_truncation, reason = "face count fits in u32")]
@@ -531,7 +542,7 @@ impl EditMesh {
         )]
         let m = self.pos.len() as u32;
         self.pos.push(p);
-        self.vf.push(Vec::new());
+        self.vf.push(Vec::with_capacity(6));
         self.kind.push(kind);
         self.vchain.push(chain);
         self.vbound.push(boundary);
