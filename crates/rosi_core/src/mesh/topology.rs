@@ -631,45 +631,6 @@ mod tests {
     }
 
     #[test]
-    fn the_fan_walk_agrees_with_the_union_find() {
-        // A grid with a slit, a bow tie and an edge of three faces.
-        let n = 6u32;
-        let mut pos = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                pos.push(Point3::new(f64::from(i), f64::from(j), 0.0));
-            }
-        }
-        let id = |i: u32, j: u32| j * (n + 1) + i;
-        let mut faces = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-                faces.push([a, b, c]);
-                // The slit: the faces left of x = 3 in row 2 miss their upper triangle.
-                if !(j == 2 && i < 3) {
-                    faces.push([a, c, d]);
-                }
-            }
-        }
-        let tip = u32::try_from(pos.len()).unwrap();
-        pos.push(Point3::new(-1.0, -1.0, 0.0));
-        pos.push(Point3::new(-1.0, 0.0, 1.0));
-        faces.push([id(0, 0), tip, tip + 1]);
-        pos.push(Point3::new(3.0, 3.0, 1.0));
-        faces.push([id(3, 3), id(4, 3), tip + 2]);
-        let m = TriMesh::from_arrays(pos, faces).unwrap();
-        let t = Topology::build(&m);
-        let mut many = 0;
-        for v in 0..m.vertex_count() {
-            let v = VertexId::from_idx(v);
-            assert_eq!(t.fan_count(v), t.fan_count_exact(v), "vertex {v:?}");
-            many += usize::from(t.fan_count(v) > 1);
-        }
-        assert!(many >= 1, "the bow tie at the corner");
-    }
-
-    #[test]
     fn edges_come_in_key_order_with_their_faces_in_index_order() {
         // A strip of faces with shuffled vertex numbers, one edge shared by three faces, and
         // faces listed out of vertex order: the same ids as a sort of every half-edge.

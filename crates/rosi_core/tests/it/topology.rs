@@ -111,3 +111,71 @@ proptest! {
         let _ = (FaceId(0), VertexId(0));
     }
 }
+
+/// The fans around vertex `v`, counted by a search over its faces across the edges at `v`
+/// (two faces sharing an edge at `v` are in one fan), as `fan_count` defines them.
+fn fans_by_search(m: &TriMesh, v: VertexId) -> usize {
+    let star: Vec<usize> = (0..m.face_count())
+        .filter(|&f| m.faces()[f].contains(&v))
+        .collect();
+    let shared = |f: usize, g: usize| {
+        m.faces()[f]
+            .iter()
+            .any(|&w| w != v && m.faces()[g].contains(&w))
+    };
+    let mut seen = vec![false; star.len()];
+    let mut fans = 0;
+    for s in 0..star.len() {
+        if seen[s] {
+            continue;
+        }
+        fans += 1;
+        seen[s] = true;
+        let mut todo = vec![s];
+        while let Some(i) = todo.pop() {
+            for j in 0..star.len() {
+                if !seen[j] && shared(star[i], star[j]) {
+                    seen[j] = true;
+                    todo.push(j);
+                }
+            }
+        }
+    }
+    fans
+}
+
+/// `fan_count` (a walk around the vertex, a union-find where the walk does not cover its
+/// faces) agrees with a plain search on a grid with a slit, a bow tie at a corner and an edge
+/// of three faces.
+#[test]
+fn fan_counts_agree_with_a_search_on_a_slit_grid_with_a_bow_tie() {
+    let g = grid(6);
+    let id = |i: u32, j: u32| j * 7 + i;
+    let slit = [id(0, 2), id(1, 3), id(0, 3)];
+    let mut faces: Vec<[u32; 3]> = g
+        .faces()
+        .iter()
+        .map(|f| f.map(|v| v.0))
+        .filter(|f| {
+            // The slit: the upper triangles left of x = 3 in row 2.
+            !(f[1] == f[0] + 8 && f[2] == f[0] + 7 && f[0] / 7 == 2 && f[0] % 7 < 3)
+        })
+        .collect();
+    assert_eq!(faces.len(), g.face_count() - 3);
+    assert!(!faces.contains(&slit));
+    let mut pos = g.positions().to_vec();
+    let tip = u32::try_from(pos.len()).unwrap();
+    pos.push(rosi_core::math::Point3::new(-1.0, -1.0, 0.0));
+    pos.push(rosi_core::math::Point3::new(-1.0, 0.0, 1.0));
+    faces.push([id(0, 0), tip, tip + 1]);
+    pos.push(rosi_core::math::Point3::new(3.0, 3.0, 1.0));
+    faces.push([id(3, 3), id(4, 3), tip + 2]);
+    let m = TriMesh::from_arrays(pos, faces).unwrap();
+    let t = Topology::build(&m);
+    let mut several = 0;
+    for v in m.vertex_ids() {
+        assert_eq!(t.fan_count(v), fans_by_search(&m, v), "vertex {v:?}");
+        several += usize::from(t.fan_count(v) > 1);
+    }
+    assert!(several >= 1, "the bow tie at the corner");
+}
