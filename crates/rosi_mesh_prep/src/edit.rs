@@ -739,12 +739,17 @@ impl EditMesh {
         if (boundary && remaining < 1) || (!boundary && remaining < 3) {
             return false;
         }
+        // The geometric tests first, on a's faces as they are (most short edges fail them and
+        // need no sorted neighbour lists); then the link condition.
+        if !self.collapse_keeps_shape(a, b, n, &fab) {
+            return false;
+        }
         // Link condition: the common neighbours of a and b are exactly the opposite vertices.
         let mut na = std::mem::take(&mut self.nb_a);
         let mut nb = std::mem::take(&mut self.nb_b);
         Self::neighbours(&self.vf, &self.faces, a, &mut na);
         Self::neighbours(&self.vf, &self.faces, b, &mut nb);
-        let ok = self.collapse_allowed(a, b, n, &fab, &opp, e_feat.is_some(), &na, &nb);
+        let ok = self.collapse_allowed(a, b, n, &opp, e_feat.is_some(), &na, &nb);
         if ok {
             self.do_collapse(a, b, n, &fab, e_feat, &na);
         }
@@ -753,6 +758,9 @@ impl EditMesh {
         ok
     }
 
+    /// The link condition of collapsing ab (its `n` faces have the opposite vertices `opp`;
+    /// `na`, `nb`: the sorted neighbours of a and b), and for a collapse along a feature line
+    /// that a's other feature neighbour is not next to b.
     #[expect(
         clippy::too_many_arguments,
         reason = "private helper sharing the caller's state"
@@ -762,7 +770,6 @@ impl EditMesh {
         a: u32,
         b: u32,
         n: usize,
-        fab: &[u32; 2],
         opp: &[u32; 2],
         along_feature: bool,
         na: &[u32],
@@ -795,10 +802,18 @@ impl EditMesh {
                 }
             }
         }
+        true
+    }
+
+    /// Whether moving a onto b keeps every new edge at b within 4/3·L and turns none of a's
+    /// remaining faces (`fab`: the `n` faces on ab, which go) by more than 60° or to nothing.
+    fn collapse_keeps_shape(&self, a: u32, b: u32, n: usize, fab: &[u32; 2]) -> bool {
         let pb = self.pos[b as usize];
-        for &x in na {
-            if x != b && (pb - self.pos[x as usize]).norm_squared() > self.hi2(b, x) {
-                return false;
+        for &f in &self.vf[a as usize] {
+            for &x in &self.faces[f as usize] {
+                if x != a && x != b && (pb - self.pos[x as usize]).norm_squared() > self.hi2(b, x) {
+                    return false;
+                }
             }
         }
         for &f in &self.vf[a as usize] {
