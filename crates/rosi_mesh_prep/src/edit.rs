@@ -254,9 +254,10 @@ impl Projector {
         &self.vtris[lo as usize..hi as usize]
     }
 
-    /// The closest point to `p` on the input feature line `chain` and the target edge length
-    /// there (`None` if the chain has no segments).
-    pub(crate) fn onto_chain(&self, p: &Point3, chain: ChainId) -> Option<(Point3, f64)> {
+    /// The closest point to `p` on the input feature line `chain`, the target edge length
+    /// there and an input face on the segment it lies on (`None` if the chain has no
+    /// segments).
+    pub(crate) fn onto_chain(&self, p: &Point3, chain: ChainId) -> Option<(Point3, f64, u32)> {
         self.seg_bvh
             .closest(p, |i| {
                 let (a, b, c) = self.segs[i as usize];
@@ -275,9 +276,16 @@ impl Projector {
                 } else {
                     0.0
                 };
+                let face = self
+                    .faces_at(a)
+                    .iter()
+                    .copied()
+                    .find(|&f| self.tris[f as usize].contains(&b))
+                    .unwrap_or(NO_HINT);
                 (
                     q,
                     (1.0 - t) * self.sizes[a as usize] + t * self.sizes[b as usize],
+                    face,
                 )
             })
     }
@@ -318,7 +326,8 @@ pub(crate) struct EditMesh {
     pub(crate) face_region: Vec<u32>,
     vf: Vec<Vec<u32>>,
     /// Per vertex, the input face it was last projected onto ([`NO_HINT`]: none yet), where
-    /// the next projection starts.
+    /// the next projection starts (for a vertex on a feature line: a face at the input
+    /// segment it was projected onto, for the final distance check).
     vhint: Vec<u32>,
     kind: Vec<VertexKind>,
     vchain: Vec<Option<ChainId>>,
@@ -624,10 +633,13 @@ impl EditMesh {
         };
         let len = self.target(a, b);
         // The midpoint's projection starts from where an endpoint's last ended, a free one's
-        // first (a vertex on a feature line is projected onto its chain, not a face).
+        // first (a vertex on a feature line is projected onto its chain, not a face: its face
+        // only serves the final distance check).
         let hint = [a, b]
             .into_iter()
-            .filter(|&v| self.vhint[v as usize] != NO_HINT)
+            .filter(|&v| {
+                self.vhint[v as usize] != NO_HINT && self.kind[v as usize] != VertexKind::Line
+            })
             .min_by_key(|&v| self.kind[v as usize] != VertexKind::Regular)
             .map_or(NO_HINT, |v| self.vhint[v as usize]);
         let m = self.new_vertex(p, kind, feat.map(|f| f.chain), fs.len() == 1, len, hint);
@@ -1064,9 +1076,7 @@ impl EditMesh {
                 let (x, y) = (self.pos[nb[0] as usize], self.pos[nb[1] as usize]);
                 let mid = Point3::from((x.coords + y.coords) * 0.5);
                 match (proj, self.vchain[v]) {
-                    (Some(pr), Some(c)) => pr
-                        .onto_chain(&mid, c)
-                        .map_or(keep, |(q, l)| (q, l, NO_HINT)),
+                    (Some(pr), Some(c)) => pr.onto_chain(&mid, c).unwrap_or(keep),
                     _ => {
                         // Without projection only a straight line may be resampled.
                         let d = y - x;
