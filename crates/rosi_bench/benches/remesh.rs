@@ -19,6 +19,7 @@ use std::time::{Duration, Instant};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rosi_core::mesh::TriMesh;
 use rosi_core::Warnings;
+use rosi_io::clock::process_cpu_seconds as cpu_seconds;
 use rosi_mesh_prep::{remesh, remesh_with_clock, RemeshOptions};
 use rosi_shapes::{generate, ShapeKind, ShapeOptions};
 
@@ -27,14 +28,6 @@ const ITERATIONS: u32 = 5;
 /// The edge length whose equilateral triangles cover `mesh` with `n` triangles.
 fn length_for(mesh: &TriMesh, n: usize) -> f64 {
     (mesh.area() / (n as f64 * 3f64.sqrt() / 4.0)).sqrt()
-}
-
-/// CPU time of this process so far (s), all threads (the process CPU clock).
-fn cpu_seconds() -> f64 {
-    let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
-    let s = u32::try_from(t.tv_sec).unwrap_or(u32::MAX);
-    let ns = u32::try_from(t.tv_nsec).unwrap_or(0);
-    f64::from(s) + f64::from(ns) * 1e-9
 }
 
 fn one_run(n: usize) {

@@ -8,6 +8,7 @@ use rosi_cad::CadImportOptions;
 use rosi_cell::WorkpieceSource;
 use rosi_core::mesh::repair::{self, RepairOptions};
 use rosi_core::units::{deg, mm, to_mm, LengthUnit};
+use rosi_io::clock::process_cpu_seconds;
 use rosi_io::mesh::{MeshFormat, WriteOptions};
 use rosi_job::report::MeshFigures;
 use rosi_mesh_prep::{IterationCounts, RemeshOptions};
@@ -146,17 +147,6 @@ pub fn run_remesh(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     }
     print_table(&summary);
     Ok(ExitCode::SUCCESS)
-}
-
-/// CPU time of this process so far (s), all threads.
-fn process_cpu_seconds() -> f64 {
-    let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
-    #[expect(
-        clippy::cast_precision_loss,
-        reason = "seconds since the process started"
-    )]
-    let s = t.tv_sec as f64;
-    s + f64::from(u32::try_from(t.tv_nsec).unwrap_or(0)) * 1e-9
 }
 
 fn print_table(s: &RemeshSummary) {

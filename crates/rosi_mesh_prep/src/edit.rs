@@ -419,10 +419,7 @@ impl EditMesh {
         (0..self.pos.len())
             .into_par_iter()
             .filter(|&v| self.vertex_used(v))
-            .map(|v| {
-                let hint = self.vhint.get(v).copied().unwrap_or(NO_HINT);
-                proj.distance_near(&self.pos[v], hint, eps)
-            })
+            .map(|v| proj.distance_near(&self.pos[v], self.vhint[v], eps))
             .reduce(|| 0.0, f64::max)
     }
 
@@ -557,7 +554,6 @@ impl EditMesh {
         self.vbound.push(boundary);
         self.vtarget.push(if boundary { 4 } else { 6 });
         self.vlen.push(len);
-        self.vhint.resize(self.pos.len() - 1, NO_HINT);
         self.vhint.push(hint);
         m
     }
@@ -982,10 +978,9 @@ impl EditMesh {
     /// Tangential smoothing (area-weighted centroid of the one-ring) followed by projection;
     /// steps that would flip a face are undone. Returns the number of vertices undone.
     pub(crate) fn smooth(&mut self, proj: Option<&Projector>) -> usize {
-        // Vertices made by splits have no hint yet.
         let n = self.pos.len();
         let mut hints = std::mem::take(&mut self.vhint);
-        hints.resize(n, NO_HINT);
+        debug_assert_eq!(hints.len(), n, "every vertex has a hint slot");
         // The new positions and lengths go into the buffers of the previous round.
         let mut new_pos = std::mem::take(&mut self.spare_pos);
         let mut new_len = std::mem::take(&mut self.spare_len);
