@@ -16,9 +16,10 @@ mod tests {
     /// The clock moves forward with work done on this thread.
     #[test]
     fn the_cpu_clock_advances_with_work() {
-        let t0 = process_cpu_seconds();
+        let (t0, wall) = (process_cpu_seconds(), std::time::Instant::now());
         let mut x = 1.0f64;
-        while process_cpu_seconds() - t0 < 0.01 {
+        // Bounded in wall time, so that a clock that stands still fails instead of hanging.
+        while process_cpu_seconds() - t0 < 0.01 && wall.elapsed().as_secs() < 10 {
             for _ in 0..10_000 {
                 x = std::hint::black_box(x * 1.000_000_1);
             }
